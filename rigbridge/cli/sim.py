@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 EPILOG = """\
 examples:
@@ -36,6 +37,40 @@ def run(args: argparse.Namespace) -> int:
     return serve.serve(args)
 
 
+MAKE_RIG_EPILOG = """\
+examples:
+  rigbridge sim make-rig knee.xml              # knee.rig.toml + knee.cal.xml beside it
+  rigbridge play knee.xml my_motion.xml --bus sim:knee.rig.toml --calibration knee.cal.xml
+
+Every independent Dof gets one servo (ids 1, 2, ... in body order), mounted so that its rest is
+the horn's centre and geared so that its whole range fits in 300 degrees. A Dof whose range is a
+single value is passive. The calibration is nominal, for the virtual rig only: a real rig is
+measured with `rigbridge calibrate`.
+"""
+
+
+def make_rig(args: argparse.Namespace) -> int:
+    from rigbridge import data
+    from rigbridge.atomic import write_atomic
+    from rigbridge.calibration.nominal import nominal_calibration, virtual_rig_toml
+    from rigbridge.formats import load_body
+    from rigbridge.formats.calibration_xml import save_calibration
+
+    body_path = data.resolve(args.body)
+    body = load_body(body_path)
+    prefix = Path(args.output) if args.output else body_path.with_suffix("")
+    rig_path, calibration_path = Path(f"{prefix}.rig.toml"), Path(f"{prefix}.cal.xml")
+    calibration = nominal_calibration(body, model=args.model, bus=f"sim:{rig_path}")
+    write_atomic(rig_path, virtual_rig_toml(calibration, baud=args.baud).encode())
+    save_calibration(calibration, calibration_path)
+    print(f"{rig_path}: virtual rig of {len(calibration.servos)} {args.model} for body {body.name!r}")
+    print(f"{calibration_path}: its nominal calibration"
+          + (f" ({len(calibration.passive)} passive Dofs)" if calibration.passive else ""))
+    print(f"play a motion on it: rigbridge play {body_path} MOTION.xml --bus sim:{rig_path} "
+          f"--calibration {calibration_path}")
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sim", help="virtual Dynamixel servos", description="Virtual Dynamixel servos.")
     commands = p.add_subparsers(dest="sim_command", metavar="SIM_COMMAND", required=True)
@@ -48,3 +83,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_arguments(s)
     s.set_defaults(run=run)
+    m = commands.add_parser(
+        "make-rig", help="a virtual rig and a nominal calibration for any body",
+        description="Write a virtual rig file (one servo per Dof) and the nominal calibration that maps the "
+        "body onto it, so that any body, an imported OpenSim knee for one, plays on virtual servos at once.",
+        epilog=MAKE_RIG_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    m.add_argument("body", help="body XML file, or a bundled name")
+    m.add_argument("-o", "--output", metavar="PREFIX", default=None,
+                   help="write PREFIX.rig.toml and PREFIX.cal.xml (default: the body file's path without .xml)")
+    m.add_argument("--model", default="XL430-W250-T", help="servo model of every servo (default XL430-W250-T)")
+    m.add_argument("--baud", type=int, default=1_000_000, help="the rig's baud rate (default 1000000)")
+    m.set_defaults(run=make_rig)

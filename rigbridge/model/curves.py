@@ -38,12 +38,23 @@ class Curve(ABC):
     def __call__(self, x: ArrayLike) -> ArrayLike:
         """Evaluate at x (float or array)."""
 
-    @abstractmethod
     def rescaled(self, x_factor: float, y_factor: float) -> Curve:
         """The same curve with its input and output in other units.
 
         If this curve maps u to v, the result maps u * x_factor to v * y_factor: it is how a
         file's radians and metres become the model's degrees and millimetres.
+        """
+        return self.reparametrised(x_factor, 0.0, y_factor, 0.0)
+
+    @abstractmethod
+    def reparametrised(self, x_factor: float, x_offset: float = 0.0,
+                       y_factor: float = 1.0, y_offset: float = 0.0) -> Curve:
+        """The same curve read through straight-line changes of input and output.
+
+        If this curve maps u to v, the result maps u * x_factor + x_offset to
+        v * y_factor + y_offset, exactly (``x_factor`` may be negative, not zero). Units are
+        the case without offsets; an OpenSim coordinate that moves an axis through a
+        LinearFunction, or a CoordinateCouplerConstraint, is the general one.
         """
 
 
@@ -54,8 +65,9 @@ class Constant(Curve):
     def __call__(self, x: ArrayLike) -> ArrayLike:
         return _as_output(x, np.full(np.shape(x), float(self.value)))
 
-    def rescaled(self, x_factor: float, y_factor: float) -> Constant:
-        return Constant(self.value * y_factor)
+    def reparametrised(self, x_factor: float, x_offset: float = 0.0,
+                       y_factor: float = 1.0, y_offset: float = 0.0) -> Constant:
+        return Constant(self.value * y_factor + y_offset)
 
 
 @dataclass(frozen=True)
@@ -66,8 +78,11 @@ class Linear(Curve):
     def __call__(self, x: ArrayLike) -> ArrayLike:
         return _as_output(x, self.slope * _as_input(x) + self.intercept)
 
-    def rescaled(self, x_factor: float, y_factor: float) -> Linear:
-        return Linear(self.slope * y_factor / x_factor, self.intercept * y_factor)
+    def reparametrised(self, x_factor: float, x_offset: float = 0.0,
+                       y_factor: float = 1.0, y_offset: float = 0.0) -> Linear:
+        _check_factor(x_factor)
+        slope = self.slope * y_factor / x_factor
+        return Linear(slope, self.intercept * y_factor - slope * x_offset + y_offset)
 
 
 @dataclass(frozen=True)
@@ -84,13 +99,22 @@ class Polynomial(Curve):
     def __call__(self, x: ArrayLike) -> ArrayLike:
         return _as_output(x, np.polyval(self.coefficients, _as_input(x)))
 
-    def rescaled(self, x_factor: float, y_factor: float) -> Polynomial:
+    def reparametrised(self, x_factor: float, x_offset: float = 0.0,
+                       y_factor: float = 1.0, y_offset: float = 0.0) -> Polynomial:
+        _check_factor(x_factor)
         degree = len(self.coefficients) - 1
-        return Polynomial(
-            tuple(
-                c * y_factor / x_factor ** (degree - i) for i, c in enumerate(self.coefficients)
-            )
-        )
+        # Scaling alone is exact coefficient by coefficient; a shift needs the composition.
+        scaled = [c * y_factor / x_factor ** (degree - i) for i, c in enumerate(self.coefficients)]
+        if x_offset:
+            scaled = list(np.poly1d(scaled)(np.poly1d([1.0, -x_offset])).coeffs)
+            scaled = [0.0] * (degree + 1 - len(scaled)) + scaled  # poly1d drops leading zeros
+        scaled[-1] += y_offset
+        return Polynomial(tuple(scaled))
+
+
+def _check_factor(x_factor: float) -> None:
+    if not (np.isfinite(x_factor) and x_factor != 0):
+        raise ModelError(f"a curve's input cannot be scaled by {x_factor!r}")
 
 
 def _checked_knots(x: tuple[float, ...], y: tuple[float, ...], minimum: int) -> None:
@@ -131,10 +155,16 @@ class _KnotCurve(Curve):
         """Index k of the segment [x_k, x_k+1] that holds x, clipped to the end segments."""
         return np.clip(np.searchsorted(self._x, x, side="right") - 1, 0, len(self._x) - 2)
 
-    def rescaled(self, x_factor: float, y_factor: float) -> _KnotCurve:
-        return type(self)(
-            tuple(v * x_factor for v in self.x), tuple(v * y_factor for v in self.y)
-        )
+    def reparametrised(self, x_factor: float, x_offset: float = 0.0,
+                       y_factor: float = 1.0, y_offset: float = 0.0) -> _KnotCurve:
+        # The curves through knots are unchanged by a straight-line change of x (a mirror
+        # included, with the knots reversed so that x rises again): same knots, same curve.
+        _check_factor(x_factor)
+        x = [v * x_factor + x_offset for v in self.x]
+        y = [v * y_factor + y_offset for v in self.y]
+        if x_factor < 0:
+            x, y = x[::-1], y[::-1]
+        return type(self)(tuple(x), tuple(y))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,57 @@
+"""``rigbridge import-osim MODEL.osim -o BODY.xml``: OpenSim joints as a rigbridge body."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from rigbridge.cli.validate import body_summary
+from rigbridge.formats import load_body, save_body
+from rigbridge.formats.osim import import_osim
+
+EPILOG = """\
+examples:
+  rigbridge import-osim gait2392_thelen2003muscle.osim --joints knee_r -o knee_r.xml
+  rigbridge import-osim Rajagopal2016.osim --joints walker_knee_r,patellofemoral_r -o knee.xml
+  rigbridge import-osim wrist.osim -o wrist.xml              # every joint, from ground
+
+Reads both .osim layouts (OpenSim 3.x, version 30000; OpenSim 4.x, 40000 and later). Each
+coordinate becomes a Dof in degrees or millimetres (OpenSim's radians and metres converted), with
+its range as the Dof's limits and its default as rest. Axes that are functions of a coordinate
+become Couplings or sliding curves; CoordinateCouplerConstraints become Couplings. Muscles,
+markers, wrap objects and contact are skipped, and said so in one line. Anything in a joint that
+cannot be represented exactly is an error naming the file and line. The first joints' parent
+body is the root: with --joints knee_r the body is drawn in the femur's frame.
+Next: `rigbridge sim make-rig BODY.xml` gives the body a virtual rig to play on.
+"""
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "import-osim", help="turn the joints of an OpenSim model (.osim) into a rigbridge body",
+        description="Turn the joints of an OpenSim model into a rigbridge body file: the same kinematics, "
+        "exactly, in degrees and millimetres (docs/importing-opensim.md).",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("model", help="the OpenSim model file (.osim)")
+    p.add_argument("--joints", default=None, metavar="J1,J2,...",
+                   help="import only these joints (comma-separated OpenSim joint names; default: all)")
+    p.add_argument("-o", "--output", required=True, metavar="BODY.xml", help="the body file to write")
+    p.add_argument("--name", default=None,
+                   help="the body's name (default: the output file's name without .xml)")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    joints = [j.strip() for j in args.joints.split(",") if j.strip()] if args.joints else None
+    output = Path(args.output)
+    result = import_osim(args.model, joints, args.name or output.stem.removesuffix(".body"))
+    save_body(result.body, output)
+    load_body(output)  # what was written reads back as a body
+    if result.skipped_line():
+        print(f"rigbridge: {result.skipped_line()}", file=sys.stderr)
+    for note in result.notes:
+        print(f"rigbridge: note: {note}", file=sys.stderr)
+    print(f"{output}: {body_summary(result.body)}")
+    return 0

@@ -1,0 +1,439 @@
+"""Reading an .osim file into a layout-neutral description of its joints (OpenSim's units).
+
+Two layouts exist. Version 30000 (OpenSim 3.x) puts each joint inside its child body, with
+``location_in_parent``/``orientation_in_parent`` and ``location``/``orientation``. Version
+40000 and later keep joints in a JointSet and name their frames through sockets, usually
+PhysicalOffsetFrames. Both become the same ``OsimModel``: every joint with its parent and child
+bodies, the fixed frames F (on the parent) and M (on the child) in which it moves, its
+coordinates and its motion as a list of axes. Joint types other than CustomJoint are given
+the axes of the equivalent SpatialTransform, so one converter serves them all.
+
+Anything inside a joint that this reader does not know is an error naming the element and
+its line; what a rigbridge body cannot hold elsewhere in the file (muscles, markers, wrap
+objects, contact) is counted in ``OsimModel.skipped``.
+"""
+
+from __future__ import annotations
+
+import posixpath
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from lxml import etree
+
+from rigbridge.formats.osim.functions import child, function_in, numbers_of, read_function
+from rigbridge.formats.xmlio import XmlSource
+from rigbridge.model.curves import Constant, Curve, Linear
+
+GROUND = "ground"
+
+
+@dataclass(frozen=True)
+class Coordinate:
+    """An OpenSim coordinate: radians when rotational, metres when translational."""
+
+    name: str
+    rotational: bool
+    default: float
+    range: tuple[float, float]
+    clamped: bool
+    locked: bool
+    element: etree._Element = field(compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One TransformAxis: a rotation about, or a translation along, ``direction`` (in the
+    joint's parent frame F for translations; after the earlier rotations for rotations) by
+    ``function`` of ``coordinates``."""
+
+    name: str
+    rotation: bool
+    direction: tuple[float, float, float]
+    coordinates: tuple[str, ...]
+    function: Curve
+    element: etree._Element = field(compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class OsimJoint:
+    """X_parent_child = parent_offset . X_FM(q) . inverse(child_offset); metres."""
+
+    name: str
+    type: str
+    parent_body: str
+    child_body: str
+    parent_offset: np.ndarray = field(compare=False, repr=False)
+    child_offset: np.ndarray = field(compare=False, repr=False)
+    coordinates: tuple[Coordinate, ...]
+    axes: tuple[Axis, ...]
+    element: etree._Element = field(compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Coupler:
+    """A CoordinateCouplerConstraint: ``dependent`` = function(``independent``)."""
+
+    name: str
+    independent: str
+    dependent: str
+    function: Curve
+    element: etree._Element = field(compare=False, repr=False)
+
+
+@dataclass
+class OsimModel:
+    src: XmlSource
+    name: str
+    version: int
+    mass_centers: dict[str, np.ndarray]  # body -> its centre of mass in its frame, metres
+    joints: list[OsimJoint]
+    couplers: list[Coupler]
+    skipped: Counter = field(default_factory=Counter)  # what a rigbridge body cannot hold
+
+    @property
+    def path(self) -> Path:
+        return self.src.path
+
+
+# ---- geometry ----------------------------------------------------------------------------
+
+def _rotation(axis: np.ndarray, angle_rad: float) -> np.ndarray:
+    x, y, z = axis
+    c, s, t = np.cos(angle_rad), np.sin(angle_rad), 1 - np.cos(angle_rad)
+    return np.array([[c + x * x * t, x * y * t - z * s, x * z * t + y * s],
+                     [y * x * t + z * s, c + y * y * t, y * z * t - x * s],
+                     [z * x * t - y * s, z * y * t + x * s, c + z * z * t]])
+
+
+def offset(translation_m, orientation_xyz_rad) -> np.ndarray:
+    """T(translation) . Rx . Ry . Rz: OpenSim's frame offset (body-fixed x-y-z orientation)."""
+    m = np.eye(4)
+    m[:3, 3] = translation_m
+    rotation = np.eye(3)
+    for axis, angle in zip(np.eye(3), orientation_xyz_rad):
+        rotation = rotation @ _rotation(axis, angle)
+    m[:3, :3] = rotation
+    return m
+
+
+# ---- joint types other than CustomJoint, as the axes of the same motion ----------------
+
+_X, _Y, _Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
+# type -> ((rotation?, direction, coordinate index), ...) in SpatialTransform order
+_EQUIVALENT_AXES: dict[str, tuple[tuple[bool, tuple[float, float, float], int], ...]] = {
+    "WeldJoint": (),
+    "PinJoint": ((True, _Z, 0),),
+    "SliderJoint": ((False, _X, 0),),
+    "UniversalJoint": ((True, _X, 0), (True, _Y, 1)),
+    "BallJoint": ((True, _X, 0), (True, _Y, 1), (True, _Z, 2)),
+    "GimbalJoint": ((True, _X, 0), (True, _Y, 1), (True, _Z, 2)),
+    "FreeJoint": ((True, _X, 0), (True, _Y, 1), (True, _Z, 2), (False, _X, 3), (False, _Y, 4), (False, _Z, 5)),
+    "PlanarJoint": ((True, _Z, 0), (False, _X, 1), (False, _Y, 2)),
+}
+JOINT_TYPES = ("CustomJoint", *_EQUIVALENT_AXES)
+
+# Children of a joint and of its parts that carry nothing kinematic (drawing, speeds).
+_DRAWING = {"FrameGeometry", "attached_geometry", "WrapObjectSet", "components"}
+_JOINT_CHILDREN = {
+    4: {"socket_parent_frame", "socket_child_frame", "coordinates", "frames", "SpatialTransform"},
+    3: {"parent_body", "location_in_parent", "orientation_in_parent", "location", "orientation",
+        "CoordinateSet", "SpatialTransform", "reverse"},
+}
+_COORDINATE_CHILDREN = {"default_value", "default_speed_value", "range", "clamped", "locked",
+                        "prescribed_function", "prescribed", "is_free_to_satisfy_constraints",
+                        "motion_type", "initial_value"}
+_FRAME_CHILDREN = {"socket_parent", "translation", "orientation"} | _DRAWING
+_AXIS_CHILDREN = {"coordinates", "axis", "function"}
+
+# What a body cannot hold, by the set it lives in, for the one summary line.
+_SKIPPED_SETS = {"ForceSet": "forces (muscles, actuators)", "MarkerSet": "markers",
+                 "ContactGeometrySet": "contact geometries", "ControllerSet": "controllers",
+                 "ProbeSet": "probes", "ComponentSet": "other components"}
+
+
+def _elements(parent: etree._Element | None) -> list[etree._Element]:
+    return [] if parent is None else [e for e in parent if isinstance(e.tag, str)]
+
+
+def _objects(parent: etree._Element | None) -> list[etree._Element]:
+    return _elements(parent.find("objects")) if parent is not None else []
+
+
+class _Reader:
+    def __init__(self, path: str | Path):
+        self.src = XmlSource(path)
+        root = self.src.root
+        if root.tag != "OpenSimDocument":
+            raise self.src.error(root, f"expected an OpenSim model (<OpenSimDocument>), found <{root.tag}>")
+        version = root.get("Version", "")
+        if not version.isdigit():
+            raise self.src.error(root, f"<OpenSimDocument> needs a numeric Version, has {version!r}", "Version")
+        self.version = int(version)
+        if self.version < 30000:
+            raise self.src.error(root, f"version {self.version} is older than OpenSim 3 (30000): open it in "
+                                       "OpenSim and save it again to convert it", "Version")
+        model = root.find("Model")
+        if model is None:
+            raise self.src.error(root, "the file holds no <Model>")
+        self.model = model
+        self.layout = 4 if model.find("JointSet") is not None or self.version >= 40000 else 3
+        self.skipped: Counter = Counter()
+
+    # -- small readers --------------------------------------------------------------------
+
+    def vector(self, element: etree._Element, tag: str, what: str, default=(0.0, 0.0, 0.0)) -> np.ndarray:
+        found = element.find(tag)
+        if found is None:
+            return np.asarray(default, dtype=float)
+        values = numbers_of(self.src, found, what)
+        if len(values) != 3 or not np.all(np.isfinite(values)):
+            raise self.src.error(found, f"<{tag}> of {what} must be three finite numbers")
+        return np.asarray(values)
+
+    def flag(self, element: etree._Element, tag: str, default: bool = False) -> bool:
+        found = element.find(tag)
+        if found is None:
+            return default
+        text = (found.text or "").strip().lower()
+        if text not in ("true", "false"):
+            raise self.src.error(found, f"<{tag}> must be true or false, not {text!r}")
+        return text == "true"
+
+    def text(self, element: etree._Element, tag: str) -> str:
+        found = element.find(tag)
+        return "" if found is None else (found.text or "").strip()
+
+    def only(self, element: etree._Element, allowed: set[str], what: str) -> None:
+        for part in _elements(element):
+            if part.tag not in allowed:
+                raise self.src.error(part, f"{what}: rigbridge does not know <{part.tag}> here, and will not "
+                                           "drop it silently (it reads: " + ", ".join(sorted(allowed)) + ")")
+
+    # -- the model --------------------------------------------------------------------------
+
+    def read(self) -> OsimModel:
+        model = self.model
+        mass_centers = {GROUND: np.zeros(3)}
+        for body in _objects(model.find("BodySet")):
+            name = body.get("name", "")
+            mass_centers[name] = self.vector(body, "mass_center", f"body {name!r}")
+            self.skipped["wrap objects"] += len(_objects(body.find("WrapObjectSet")))
+        self.skipped["wrap objects"] += len(_objects(model.find("Ground/WrapObjectSet")))
+        for set_tag, label in _SKIPPED_SETS.items():
+            self.skipped[label] += len(_objects(model.find(set_tag)))
+        joints = self.read_joints_4() if self.layout == 4 else self.read_joints_3()
+        couplers = []
+        for constraint in _objects(model.find("ConstraintSet")):
+            if constraint.tag == "CoordinateCouplerConstraint":
+                couplers.append(self.coupler(constraint))
+            else:
+                self.skipped[f"constraints ({constraint.tag})"] += 1
+        return OsimModel(self.src, model.get("name", self.src.path.stem), self.version, mass_centers,
+                         joints, couplers, +self.skipped)
+
+    def coupler(self, element: etree._Element) -> Coupler:
+        name = element.get("name", "")
+        what = f"constraint {name!r}"
+        if self.flag(element, "isDisabled", False) or not self.flag(element, "isEnforced", True):
+            raise self.src.error(element, f"{what} is not enforced; rigbridge would enforce it: enable it in "
+                                          "OpenSim or delete it")
+        independent = self.text(element, "independent_coordinate_names").split()
+        if len(independent) != 1:
+            raise self.src.error(element, f"{what}: rigbridge couples one coordinate to one other; this "
+                                          f"constraint has {len(independent)} independent coordinates")
+        dependent = self.text(element, "dependent_coordinate_name")
+        holder = child(self.src, element, "coupled_coordinates_function", what)
+        function = function_in(self.src, holder, what)
+        scale = element.find("scale_factor")
+        if scale is not None:
+            function = function.reparametrised(1.0, 0.0, _single_number(self, scale, what), 0.0)
+        return Coupler(name, independent[0], dependent, function, element)
+
+    # -- version 40000: JointSet, sockets, offset frames -------------------------------------
+
+    def read_joints_4(self) -> list[OsimJoint]:
+        model = self.model
+        frames: dict[str, tuple[str, np.ndarray]] = {}  # component path -> (its frame's parent path, offset)
+        bodies = {f"/bodyset/{b.get('name')}" for b in _objects(model.find("BodySet"))}
+        places: dict[str, etree._Element] = {}
+
+        def collect(owner_path: str, holder: etree._Element | None) -> None:
+            for frame in _elements(holder):
+                if frame.tag != "PhysicalOffsetFrame":
+                    continue
+                path = f"{owner_path}/{frame.get('name')}"
+                what = f"frame {path!r}"
+                self.only(frame, _FRAME_CHILDREN, what)
+                parent = self.text(frame, "socket_parent")
+                offset_ = offset(self.vector(frame, "translation", what), self.vector(frame, "orientation", what))
+                frames[path] = (_join(path, parent), offset_)
+                places[path] = frame
+                collect(path, frame.find("components"))
+
+        collect("/ground", model.find("Ground/components"))
+        for body in _objects(model.find("BodySet")):
+            collect(f"/bodyset/{body.get('name')}", body.find("components"))
+        joint_elements = _objects(model.find("JointSet"))
+        for joint in joint_elements:
+            collect(f"/jointset/{joint.get('name')}", joint.find("frames"))
+
+        def to_body(path: str, element: etree._Element, seen: tuple[str, ...] = ()) -> tuple[str, np.ndarray]:
+            if path == "/ground":
+                return GROUND, np.eye(4)
+            if path in bodies:
+                return path.rsplit("/", 1)[1], np.eye(4)
+            if path not in frames or path in seen:
+                raise self.src.error(element, f"no body or frame at {path!r}")
+            parent, offset_ = frames[path]
+            body, base = to_body(parent, places[path], (*seen, path))
+            return body, base @ offset_
+
+        joints = []
+        for joint in joint_elements:
+            name = joint.get("name", "")
+            what = f"joint {name!r}"
+            self.check_type(joint, what)
+            self.only(joint, _JOINT_CHILDREN[4], what)
+            ends = []
+            for socket in ("socket_parent_frame", "socket_child_frame"):
+                found = child(self.src, joint, socket, what)
+                ends.append(to_body(_join(f"/jointset/{name}", (found.text or "").strip()), found))
+            (parent, x_pf), (body, x_bm) = ends
+            coordinates = tuple(self.coordinate(c, what, joint) for c in _elements(joint.find("coordinates")))
+            joints.append(self.joint(joint, name, parent, body, x_pf, x_bm, coordinates))
+        return joints
+
+    # -- version 30000: joints inside their child bodies -------------------------------------
+
+    def read_joints_3(self) -> list[OsimJoint]:
+        joints = []
+        for body in _objects(self.model.find("BodySet")):
+            holder = body.find("Joint")
+            typed = _elements(holder)
+            if not typed:
+                continue  # ground, or a body that hangs from nothing
+            if len(typed) > 1:
+                raise self.src.error(typed[1], f"body {body.get('name')!r} holds {len(typed)} joints; one is allowed")
+            joint = typed[0]
+            name = joint.get("name", "")
+            what = f"joint {name!r}"
+            self.check_type(joint, what)
+            self.only(joint, _JOINT_CHILDREN[3], what)
+            if self.flag(joint, "reverse"):
+                raise self.src.error(joint.find("reverse"), f"{what}: a reversed joint (<reverse>true) cannot be "
+                                                            "imported; reverse it in OpenSim first")
+            parent = self.text(joint, "parent_body") or GROUND
+            x_pf = offset(self.vector(joint, "location_in_parent", what), self.vector(joint, "orientation_in_parent", what))
+            x_bm = offset(self.vector(joint, "location", what), self.vector(joint, "orientation", what))
+            coordinates = tuple(self.coordinate(c, what, joint) for c in _objects(joint.find("CoordinateSet")))
+            joints.append(self.joint(joint, name, parent, body.get("name", ""), x_pf, x_bm, coordinates))
+        return joints
+
+    # -- shared: types, coordinates, axes --------------------------------------------------------
+
+    def check_type(self, joint: etree._Element, what: str) -> None:
+        if joint.tag not in JOINT_TYPES:
+            raise self.src.error(joint, f"{what}: the joint type <{joint.tag}> cannot be imported (rigbridge reads "
+                                        + ", ".join(JOINT_TYPES) + ")")
+
+    def coordinate(self, element: etree._Element, what: str, joint: etree._Element) -> Coordinate:
+        name = element.get("name", "")
+        what = f"coordinate {name!r} of {what}"
+        if element.tag != "Coordinate":
+            raise self.src.error(element, f"{what}: expected <Coordinate>, found <{element.tag}>")
+        self.only(element, _COORDINATE_CHILDREN, what)
+        if self.flag(element, "prescribed"):
+            raise self.src.error(element.find("prescribed"), f"{what} is prescribed (a function of time); a rig "
+                                                             "Dof is moved by its motion file: unprescribe it first")
+        default = _single_number(self, element.find("default_value"), what) if element.find("default_value") is not None else 0.0
+        range_ = element.find("range")
+        low, high = numbers_of(self.src, range_, what) if range_ is not None else (-np.inf, np.inf)
+        if not low <= high:
+            raise self.src.error(range_, f"{what}: its range {low:g} {high:g} is not lowest first")
+        motion = self.text(element, "motion_type")
+        rotational = motion != "translational" if motion else None
+        return Coordinate(name, rotational, default, (low, high), self.flag(element, "clamped"),
+                          self.flag(element, "locked"), element)
+
+    def joint(self, joint: etree._Element, name: str, parent: str, body: str, x_pf: np.ndarray, x_bm: np.ndarray,
+              coordinates: tuple[Coordinate, ...]) -> OsimJoint:
+        what = f"joint {name!r}"
+        if joint.tag == "CustomJoint":
+            axes = self.spatial_transform(joint, what, coordinates)
+        else:
+            if joint.find("SpatialTransform") is not None:
+                raise self.src.error(joint.find("SpatialTransform"), f"{what}: a <{joint.tag}> has no SpatialTransform")
+            pattern = _EQUIVALENT_AXES[joint.tag]
+            needed = 1 + max((i for *_, i in pattern), default=-1)
+            if len(coordinates) != needed:
+                raise self.src.error(joint, f"{what}: a <{joint.tag}> has {needed} coordinates, this one {len(coordinates)}")
+            axes = tuple(Axis(f"{'rotation' if rot else 'translation'}{k + 1}", rot, direction,
+                              (coordinates[i].name,), Linear(1.0), joint)
+                         for k, (rot, direction, i) in enumerate(pattern))
+        # A coordinate is rotational when it turns an axis (3.x files say so themselves).
+        rotational = {}
+        for axis in axes:
+            for c in axis.coordinates:
+                rotational.setdefault(c, axis.rotation)
+        coordinates = tuple(
+            c if c.rotational is not None else Coordinate(c.name, rotational.get(c.name, True), c.default,
+                                                          c.range, c.clamped, c.locked, c.element)
+            for c in coordinates)
+        return OsimJoint(name, joint.tag, parent, body, x_pf, x_bm, coordinates, axes, joint)
+
+    def spatial_transform(self, joint: etree._Element, what: str, coordinates: tuple[Coordinate, ...]) -> tuple[Axis, ...]:
+        transform = child(self.src, joint, "SpatialTransform", what)
+        self.only(transform, {"TransformAxis"}, what)
+        known = {c.name for c in coordinates}
+        axes = []
+        for k, element in enumerate(_elements(transform)):
+            axis_name = element.get("name", f"axis{k + 1}")
+            about = f"{what}, TransformAxis {axis_name!r}"
+            rotation = axis_name.startswith("rotation") if element.get("name") else k < 3
+            for part in _elements(element):
+                if part.tag not in _AXIS_CHILDREN and part.get("name") != "function":
+                    raise self.src.error(part, f"{about}: rigbridge does not know <{part.tag}> here")
+            names = tuple(self.text(element, "coordinates").split())
+            for n in names:
+                if n not in known:
+                    raise self.src.error(element.find("coordinates"), f"{about}: {n!r} is not a coordinate of this "
+                                                                      "joint (it has: " + ", ".join(sorted(known)) + ")")
+            direction = self.vector(element, "axis", about, default=(np.nan,) * 3)
+            if not np.all(np.isfinite(direction)) or not np.linalg.norm(direction) > 0:
+                raise self.src.error(element, f"{about} needs a non-zero <axis>")
+            function = self.axis_function(element, about)
+            axes.append(Axis(axis_name, rotation, tuple(direction), names, function, element))
+        if len(axes) != 6 or [a.rotation for a in axes] != [True] * 3 + [False] * 3:
+            raise self.src.error(transform, f"{what}: a SpatialTransform has six axes, rotation1-3 then translation1-3")
+        return tuple(axes)
+
+    def axis_function(self, element: etree._Element, what: str) -> Curve:
+        wrapped = element.find("function")
+        if wrapped is not None and wrapped.get("name") is None:
+            return function_in(self.src, wrapped, what)  # 3.x: <function><SimmSpline>..
+        typed = [e for e in _elements(element) if e.get("name") == "function"]
+        if not typed:
+            return Constant(0.0)  # no function: the axis does not move
+        return read_function(self.src, typed[0], what)  # 4.x: <SimmSpline name="function">
+
+
+def _single_number(reader: _Reader, element: etree._Element, what: str) -> float:
+    values = numbers_of(reader.src, element, what)
+    if len(values) != 1:
+        raise reader.src.error(element, f"<{element.tag}> of {what} must be one number")
+    return values[0]
+
+
+def _join(owner: str, path: str) -> str:
+    """A socket's path, absolute, resolved against the component that owns the socket."""
+    if path.startswith("/"):
+        return posixpath.normpath(path)
+    return posixpath.normpath(posixpath.join(owner, path))
+
+
+def read_osim(path: str | Path) -> OsimModel:
+    """Read an .osim file (version 30000 or 40000 layout) into an OsimModel."""
+    return _Reader(path).read()
