@@ -31,7 +31,7 @@ import numpy as np
 
 from rigbridge.calibration import Calibration
 from rigbridge.errors import LimitError
-from rigbridge.model import Body, Resolved
+from rigbridge.model import Body, CurveInput, Resolved
 
 LOG = logging.getLogger("rigbridge.guard")
 
@@ -98,6 +98,9 @@ class Guard:
         names = body.dof_names
         self._maps = [(body.dof_index(s.dof), s) for s in calibration.servos]
         self._independent = np.array([not body.is_driven(n) for n in names])
+        # driven Dof -> its driver: a driven Dof that moves only because its driver was clamped
+        # is a consequence of that clamp, not an intervention of its own
+        self._coupling_of = {body.dof_index(c.driven): (body.dof_index(c.driver), c) for c in body.couplings}
         self._v_max = self._per_dof("max_velocity_per_s", velocity_limits)
         self._a_max = self._per_dof("max_acceleration_per_s2", acceleration_limits)
         self._tick_bounds = {}
@@ -183,11 +186,22 @@ class Guard:
             self._note(t_s, names[i], asked.values[0, i], self.last[i], INFEASIBLE,
                        "no feasible range once the Dofs it depends on were clamped")
             return None
-        for i in np.flatnonzero(np.abs(clamped.values[0] - asked.values[0]) > self._noticeable):
+        changed = np.abs(clamped.values[0] - asked.values[0]) > self._noticeable
+        for i in np.flatnonzero(changed):
+            if i in self._coupling_of and self._follows_clamped_driver(i, clamped, changed):
+                continue
             high = asked.values[0, i] > clamped.values[0, i]
             self._note(t_s, names[i], asked.values[0, i], clamped.values[0, i], LIMIT,
                        f"{'max' if high else 'min'} {clamped.values[0, i]:g}{self._why(i, high)}")
         return clamped.values[0]
+
+    def _follows_clamped_driver(self, i: int, clamped: Resolved, changed: np.ndarray) -> bool:
+        """A driven Dof that moved only because its driver was clamped (noted there), its own
+        Coupling's value at the clamped driver inside its limits."""
+        source, coupling = self._coupling_of[i]
+        if not changed[source] or coupling.input is not CurveInput.VALUE:
+            return False
+        return abs(float(coupling.curve(clamped.values[0, source])) - clamped.values[0, i]) <= self._noticeable[i]
 
     def _why(self, i: int, upper: bool) -> str:
         """Which Modifiers bound this end of the Dof's range (for messages)."""

@@ -1,8 +1,8 @@
 """A nominal calibration for any body, and the virtual rig built to match it.
 
 Meant for bodies that have no rig yet (an imported OpenSim knee, a body being designed): every
-independent Dof gets a servo of one model, mounted so that the Dof's rest is the horn's centre,
-geared so that the whole range fits in ``MAX_TRAVEL_DEG`` of the horn. The virtual rig puts
+independent Dof gets a servo of one model, mounted so that the middle of the Dof's range is the
+horn's centre, geared so that the whole range fits in ``MAX_TRAVEL_DEG`` of the horn. The virtual rig puts
 those servos on a bus with stops a little beyond the calibrated travel, so ``rigbridge play``
 and the guard can be tried on the body at once. A real rig is calibrated by
 ``rigbridge calibrate``, never by this.
@@ -47,26 +47,28 @@ def nominal_calibration(body: Body, *, model: str = DEFAULT_MODEL, bus: str = ""
         else:
             ratio = max_travel_deg / span  # servo degrees per millimetre
         servo_id = first_id + len(servos)
-        servo = ServoMap(name, servo_id, profile.name, deg_per_tick, (0.0, 1.0), 1, dof.rest, float(centre), ratio,
+        middle = (dof.min + dof.max) / 2
+        servo = ServoMap(name, servo_id, profile.name, deg_per_tick, (0.0, 1.0), 1, middle, float(centre), ratio,
                          bus=bus)
         low, high = sorted(float(t) for t in servo.to_ticks([dof.min, dof.max]))
         # Whole ticks just outside the travel, so the calibrated range covers all of it.
         low, high = max(position.min_tick, int(low // 1)), min(position.max_tick, -int(-high // 1))
-        servos.append(ServoMap(name, servo_id, profile.name, deg_per_tick, (float(low), float(high)), 1, dof.rest,
+        servos.append(ServoMap(name, servo_id, profile.name, deg_per_tick, (float(low), float(high)), 1, middle,
                                float(centre), ratio, bus=bus))
     if not servos:
         raise CalibrationError(f"body {body.name!r} has no Dof a servo could move")
     calibration = Calibration(
         body.name, tuple(servos), tuple(passive), bus=bus,
-        description=f"Nominal calibration of {body.name!r} on a virtual rig (rigbridge sim make-rig): each Dof's "
-                    f"rest at tick {centre}, whole range within {max_travel_deg:g} degrees of one {profile.name}. "
+        description=f"Nominal calibration of {body.name!r} on a virtual rig (rigbridge sim make-rig): the middle "
+                    f"of each Dof's range at tick {centre}, the whole range within {max_travel_deg:g} degrees of one "
+                    f"{profile.name}. "
                     "Not a measurement: calibrate a real rig with rigbridge calibrate.")
     check_calibration(calibration, body)
     return calibration
 
 
-def virtual_rig_toml(calibration: Calibration, *, baud: int = 1_000_000) -> str:
-    """A rig file (docs/rig-format.md) with the calibration's servos, each at its Dof's rest."""
+def virtual_rig_toml(calibration: Calibration, body: Body, *, baud: int = 1_000_000) -> str:
+    """A rig file (docs/rig-format.md) with the calibration's servos, each joint at rest."""
     lines = ["# A virtual rig for body " + json.dumps(calibration.body) + ", written by rigbridge sim make-rig",
              "# to match its nominal calibration. Ticks are the servos' own.",
              'format_version = "1.0"',
@@ -79,6 +81,6 @@ def virtual_rig_toml(calibration: Calibration, *, baud: int = 1_000_000) -> str:
         stops = (max(profile.position.min_tick, int(low) - STOP_MARGIN_TICKS),
                  min(profile.position.max_tick, int(high) + STOP_MARGIN_TICKS))
         lines += ["", "[[servo]]", f"label = {json.dumps(servo.dof)}", f"model = {json.dumps(servo.model)}",
-                  f"id = {servo.servo_id}", f"position_ticks = {round(servo.reference_ticks)}",
+                  f"id = {servo.servo_id}", f"position_ticks = {round(servo.to_ticks(body.dof(servo.dof).rest))}",
                   f"stops_ticks = [{stops[0]}, {stops[1]}]"]
     return "\n".join(lines) + "\n"

@@ -42,8 +42,8 @@ examples:
   rigbridge sim make-rig knee.xml              # knee.rig.toml + knee.cal.xml beside it
   rigbridge play knee.xml my_motion.xml --bus sim:knee.rig.toml --calibration knee.cal.xml
 
-Every independent Dof gets one servo (ids 1, 2, ... in body order), mounted so that its rest is
-the horn's centre and geared so that its whole range fits in 300 degrees. A Dof whose range is a
+Every independent Dof gets one servo (ids 1, 2, ... in body order), mounted so that the middle of
+its range is the horn's centre and geared so that its whole range fits in 300 degrees. A Dof whose range is a
 single value is passive. The calibration is nominal, for the virtual rig only: a real rig is
 measured with `rigbridge calibrate`.
 """
@@ -61,7 +61,7 @@ def make_rig(args: argparse.Namespace) -> int:
     prefix = Path(args.output) if args.output else body_path.with_suffix("")
     rig_path, calibration_path = Path(f"{prefix}.rig.toml"), Path(f"{prefix}.cal.xml")
     calibration = nominal_calibration(body, model=args.model, bus=f"sim:{rig_path}")
-    write_atomic(rig_path, virtual_rig_toml(calibration, baud=args.baud).encode())
+    write_atomic(rig_path, virtual_rig_toml(calibration, body, baud=args.baud).encode())
     save_calibration(calibration, calibration_path)
     print(f"{rig_path}: virtual rig of {len(calibration.servos)} {args.model} for body {body.name!r}")
     print(f"{calibration_path}: its nominal calibration"

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,8 +22,10 @@ from rigbridge import data
 from rigbridge.errors import FileFormatError, PostureError
 from rigbridge.formats import load_body, load_motion, save_body
 from rigbridge.formats.calibration_xml import calibration_to_xml, load_calibration, save_calibration
+from rigbridge.formats.osim import import_osim
 from rigbridge.model import Body, Dof
 from rigbridge.motion import Motion, Trajectory
+from tests.conftest import REFERENCE
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
 PAGES = sorted(DOCS.glob("*.md"))
@@ -118,8 +121,21 @@ def body_of_calibration(path: Path, name: str) -> Body:
     return load_body(data.path(name))
 
 
+@pytest.fixture(scope="session")
+def opensim_examples(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """What docs/importing-opensim.md starts from and makes: Rajagopal2016.osim and the body
+    `rigbridge import-osim` writes from it (its motion and Python block use them)."""
+    folder = tmp_path_factory.mktemp("opensim_examples")
+    shutil.copy(REFERENCE / "opensim" / "Rajagopal2016.osim", folder)
+    knee = import_osim(folder / "Rajagopal2016.osim", ["walker_knee_r", "patellofemoral_r"], "rajagopal_knee")
+    save_body(knee.body, folder / "rajagopal_knee.xml")
+    return folder
+
+
 @pytest.fixture
-def examples(tmp_path: Path) -> Path:
+def examples(tmp_path: Path, opensim_examples: Path) -> Path:
+    for made in opensim_examples.iterdir():
+        shutil.copy(made, tmp_path)
     write_examples(tmp_path)
     return tmp_path
 

@@ -46,6 +46,20 @@ def test_clamps_into_the_static_range_and_counts_it(knee, knee_calibration):
     assert command.goals[1] <= 3413  # the calibrated range's top
 
 
+def test_a_driven_dof_following_a_clamped_driver_is_not_an_intervention_of_its_own(knee, knee_calibration):
+    """Flexion asked at 150 is clamped to 120; the patella and the tibial rotation follow the
+    clamped flexion through their Couplings. Only the clamp is reported, once a tick."""
+    guard = Guard(knee, knee_calibration, rate_hz=RATE_HZ, velocity_limits={"femur_tibia.flexion": 1e6},
+                  acceleration_limits={"femur_tibia.flexion": 1e9})
+    guard.start(knee.rest_values)
+    command = run(guard, values(knee, femur_tibia__flexion=150), 3)[-1]
+    assert knee.dof("femur_patella.flexion").max_velocity_per_s is not None  # it follows, paced
+    limited = {name for (name, stage) in guard.counts if stage == LIMIT}
+    assert limited == {"femur_tibia.flexion"}
+    assert guard.counts[("femur_tibia.flexion", LIMIT)] == 3
+    assert inside(knee, command.values)
+
+
 def test_strict_refuses_with_the_dof_the_value_and_the_limit(knee, knee_calibration):
     guard = Guard(knee, knee_calibration, rate_hz=RATE_HZ, strict=True)
     guard.start(knee.rest_values)

@@ -125,6 +125,34 @@ def test_polynomial_rescaled():
     assert q(90.0) == pytest.approx(1000.0 * p(np.pi / 2))
 
 
+EVERY_KIND = [
+    Constant(0.7),
+    Linear(-2.5, 0.3),
+    Polynomial((0.5, -1.0, 2.0, 0.25)),
+    PiecewiseLinear((-1.0, 0.2, 0.9, 2.0), (0.3, -0.4, 0.8, 0.1)),
+    SimmSpline((-1.0, -0.3, 0.2, 0.9, 2.0), (0.3, -0.4, 0.1, 0.8, 0.1)),
+]
+
+
+@pytest.mark.parametrize("curve", EVERY_KIND, ids=lambda c: type(c).__name__)
+@pytest.mark.parametrize(("x_factor", "x_offset", "y_factor", "y_offset"),
+                         [(1.3, 0.05, 57.3, 0.0), (-0.6, 0.1, 1.0, 0.0), (-57.3, 2.0, -1000.0, 4.0),
+                          (2.0, -3.0, 0.5, -1.0)])
+def test_reparametrised_reads_the_same_curve_through_lines(curve, x_factor, x_offset, y_factor, y_offset):
+    """What the OpenSim import relies on: a coordinate that moves an axis through a line, or a
+    constraint that is one, changes the curve's reading, never its shape (inside and beyond the
+    knots, a mirror included)."""
+    moved = curve.reparametrised(x_factor, x_offset, y_factor, y_offset)
+    assert type(moved) is type(curve)
+    u = np.linspace(-3.0, 4.0, 57)
+    assert np.allclose(moved(x_factor * u + x_offset), y_factor * curve(u) + y_offset, rtol=1e-12, atol=1e-9)
+
+
+def test_reparametrised_refuses_a_flat_input():
+    with pytest.raises(ModelError, match="cannot be scaled by 0"):
+        Linear(1.0).reparametrised(0.0)
+
+
 def test_curve3_stacks_three_curves():
     path = Curve3(Linear(1.0), Constant(2.0), PiecewiseLinear((0.0, 1.0), (0.0, -1.0)))
     assert np.allclose(path(0.5), [0.5, 2.0, -0.5])

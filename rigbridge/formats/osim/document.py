@@ -263,6 +263,9 @@ class _Reader:
         def collect(owner_path: str, holder: etree._Element | None) -> None:
             for frame in _elements(holder):
                 if frame.tag != "PhysicalOffsetFrame":
+                    if holder.tag == "frames":  # a joint's own frames: all of them matter
+                        raise self.src.error(frame, f"<{frame.tag}> in the frames of {owner_path!r}: rigbridge "
+                                                    "reads PhysicalOffsetFrames only")
                     continue
                 path = f"{owner_path}/{frame.get('name')}"
                 what = f"frame {path!r}"
@@ -270,7 +273,7 @@ class _Reader:
                 parent = self.text(frame, "socket_parent")
                 offset_ = offset(self.vector(frame, "translation", what), self.vector(frame, "orientation", what))
                 frames[path] = (_join(path, parent), offset_)
-                places[path] = frame
+                places[path] = frame.find("socket_parent") if frame.find("socket_parent") is not None else frame
                 collect(path, frame.find("components"))
 
         collect("/ground", model.find("Ground/components"))
@@ -326,7 +329,8 @@ class _Reader:
                 raise self.src.error(joint.find("reverse"), f"{what}: a reversed joint (<reverse>true) cannot be "
                                                             "imported; reverse it in OpenSim first")
             parent = self.text(joint, "parent_body") or GROUND
-            x_pf = offset(self.vector(joint, "location_in_parent", what), self.vector(joint, "orientation_in_parent", what))
+            x_pf = offset(self.vector(joint, "location_in_parent", what),
+                          self.vector(joint, "orientation_in_parent", what))
             x_bm = offset(self.vector(joint, "location", what), self.vector(joint, "orientation", what))
             coordinates = tuple(self.coordinate(c, what, joint) for c in _objects(joint.find("CoordinateSet")))
             joints.append(self.joint(joint, name, parent, body.get("name", ""), x_pf, x_bm, coordinates))
@@ -348,9 +352,13 @@ class _Reader:
         if self.flag(element, "prescribed"):
             raise self.src.error(element.find("prescribed"), f"{what} is prescribed (a function of time); a rig "
                                                              "Dof is moved by its motion file: unprescribe it first")
-        default = _single_number(self, element.find("default_value"), what) if element.find("default_value") is not None else 0.0
+        found = element.find("default_value")
+        default = _single_number(self, found, what) if found is not None else 0.0
         range_ = element.find("range")
-        low, high = numbers_of(self.src, range_, what) if range_ is not None else (-np.inf, np.inf)
+        ends = numbers_of(self.src, range_, what) if range_ is not None else (-np.inf, np.inf)
+        if len(ends) != 2:
+            raise self.src.error(range_, f"{what}: <range> must be two numbers, lowest first, not {len(ends)}")
+        low, high = ends
         if not low <= high:
             raise self.src.error(range_, f"{what}: its range {low:g} {high:g} is not lowest first")
         motion = self.text(element, "motion_type")
@@ -369,7 +377,8 @@ class _Reader:
             pattern = _EQUIVALENT_AXES[joint.tag]
             needed = 1 + max((i for *_, i in pattern), default=-1)
             if len(coordinates) != needed:
-                raise self.src.error(joint, f"{what}: a <{joint.tag}> has {needed} coordinates, this one {len(coordinates)}")
+                raise self.src.error(joint, f"{what}: a <{joint.tag}> has {needed} coordinates, this one "
+                                            f"{len(coordinates)}")
             axes = tuple(Axis(f"{'rotation' if rot else 'translation'}{k + 1}", rot, direction,
                               (coordinates[i].name,), Linear(1.0), joint)
                          for k, (rot, direction, i) in enumerate(pattern))
@@ -384,7 +393,8 @@ class _Reader:
             for c in coordinates)
         return OsimJoint(name, joint.tag, parent, body, x_pf, x_bm, coordinates, axes, joint)
 
-    def spatial_transform(self, joint: etree._Element, what: str, coordinates: tuple[Coordinate, ...]) -> tuple[Axis, ...]:
+    def spatial_transform(self, joint: etree._Element, what: str,
+                          coordinates: tuple[Coordinate, ...]) -> tuple[Axis, ...]:
         transform = child(self.src, joint, "SpatialTransform", what)
         self.only(transform, {"TransformAxis"}, what)
         known = {c.name for c in coordinates}
@@ -399,8 +409,9 @@ class _Reader:
             names = tuple(self.text(element, "coordinates").split())
             for n in names:
                 if n not in known:
-                    raise self.src.error(element.find("coordinates"), f"{about}: {n!r} is not a coordinate of this "
-                                                                      "joint (it has: " + ", ".join(sorted(known)) + ")")
+                    raise self.src.error(element.find("coordinates"),
+                                         f"{about}: {n!r} is not a coordinate of this joint (it has: "
+                                         + ", ".join(sorted(known)) + ")")
             direction = self.vector(element, "axis", about, default=(np.nan,) * 3)
             if not np.all(np.isfinite(direction)) or not np.linalg.norm(direction) > 0:
                 raise self.src.error(element, f"{about} needs a non-zero <axis>")
@@ -411,13 +422,15 @@ class _Reader:
         return tuple(axes)
 
     def axis_function(self, element: etree._Element, what: str) -> Curve:
-        wrapped = element.find("function")
-        if wrapped is not None and wrapped.get("name") is None:
-            return function_in(self.src, wrapped, what)  # 3.x: <function><SimmSpline>..
-        typed = [e for e in _elements(element) if e.get("name") == "function"]
-        if not typed:
+        # 3.x wraps the function: <function><SimmSpline>; 4.x names it: <SimmSpline name="function">.
+        wrapped = [e for e in _elements(element) if e.tag == "function" and e.get("name") is None]
+        named = [e for e in _elements(element) if e.get("name") == "function"]
+        if not wrapped + named:
             return Constant(0.0)  # no function: the axis does not move
-        return read_function(self.src, typed[0], what)  # 4.x: <SimmSpline name="function">
+        if len(wrapped + named) > 1:
+            raise self.src.error((wrapped + named)[1], f"{what} has {len(wrapped + named)} functions; a "
+                                                       "TransformAxis has one")
+        return function_in(self.src, wrapped[0], what) if wrapped else read_function(self.src, named[0], what)
 
 
 def _single_number(reader: _Reader, element: etree._Element, what: str) -> float:

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rigbridge.errors import FileFormatError, ModelError, RigbridgeError
+from rigbridge.errors import ModelError, RigbridgeError
 from rigbridge.formats.osim.document import GROUND, Axis, Coordinate, OsimJoint, OsimModel
 from rigbridge.model import (
     Body,
@@ -56,6 +56,22 @@ class OsimImportError(RigbridgeError):
     """A request the model cannot satisfy: an unknown joint, joints that do not connect."""
 
 
+@dataclass(frozen=True)
+class CoordinateDof:
+    """Which Dof an OpenSim coordinate became, and its value for a coordinate value q (radians or
+    metres): ``scale * q + shift``, or ``curve(q)`` when the Dof is the displacement of the one
+    axis the coordinate moves through a curve. ``driven``: a constraint sets it."""
+
+    dof: str
+    scale: float = 1.0
+    shift: float = 0.0
+    curve: Curve | None = None
+    driven: bool = False
+
+    def value(self, q: float) -> float:
+        return float(self.curve(q)) if self.curve is not None else self.scale * q + self.shift
+
+
 @dataclass
 class OsimImport:
     """What ``import_osim`` made: the body, where each OpenSim body is, and what was left out."""
@@ -63,6 +79,8 @@ class OsimImport:
     body: Body
     # OpenSim body name -> "joint.graphic": the graphic whose GIM is that body's frame.
     body_frames: dict[str, str]
+    # OpenSim coordinate -> its Dof (coordinates a constraint sets through curves have none).
+    coordinates: dict[str, CoordinateDof] = field(default_factory=dict)
     skipped: Counter = field(default_factory=Counter)
     notes: list[str] = field(default_factory=list)
 
@@ -92,13 +110,17 @@ def _homogeneous(rotation: np.ndarray | None = None, translation=None) -> np.nda
 
 
 def xyz_degrees(rotation: np.ndarray) -> tuple[float, float, float]:
-    """Body-fixed x-y-z angles (degrees) of a rotation: R = Rx(a) . Ry(b) . Rz(c)."""
-    sin_b = float(np.clip(rotation[0, 2], -1.0, 1.0))
-    b = math.asin(sin_b)
-    if abs(sin_b) < 1 - 1e-12:
+    """Body-fixed x-y-z angles (degrees) of a rotation: R = Rx(a) . Ry(b) . Rz(c).
+
+    b comes from atan2, not asin, so that it stays exact near 90 degrees (Rajagopal's hand frame
+    sits 0.0003 degrees from it); only at the lock itself is a + c all there is to know.
+    """
+    cos_b = math.hypot(rotation[1, 2], rotation[2, 2])
+    b = math.atan2(rotation[0, 2], cos_b)
+    if cos_b > 1e-12:
         a = math.atan2(-rotation[1, 2], rotation[2, 2])
         c = math.atan2(-rotation[0, 1], rotation[0, 0])
-    else:  # gimbal lock: only a + c (or a - c) is defined; put it all in a
+    else:  # gimbal lock: put it all in a
         a, c = math.atan2(rotation[2, 1], rotation[1, 1]), 0.0
     return tuple(_clean(math.degrees(v)) for v in (a, b, c))
 
@@ -170,7 +192,8 @@ class _Converter:
                 self.skipped["constraints on joints not imported"] += 1
                 continue
             if coupler.independent not in self.coordinates:
-                owner = next((j.name for j in model.joints for c in j.coordinates if c.name == coupler.independent), None)
+                owner = next((j.name for j in model.joints for c in j.coordinates
+                              if c.name == coupler.independent), None)
                 hint = f": import joint {owner!r} too" if owner else ""
                 raise self.src.error(coupler.element, f"constraint {coupler.name!r} makes {coupler.dependent!r} follow "
                                                       f"{coupler.independent!r}, which is not imported{hint}")
@@ -264,7 +287,8 @@ class _Converter:
                 axis, slope, intercept = carrier
                 # A Dof turns the other way about the reversed axis: its value rises with q.
                 k = self.factor(axis.rotation) * math.copysign(1.0, slope)
-                self.carried[coordinate.name] = _Carried(f"{joint.name}.{_safe(coordinate.name)}", k * slope, k * intercept)
+                self.carried[coordinate.name] = _Carried(f"{_safe(joint.name)}.{_safe(coordinate.name)}",
+                                                         k * slope, k * intercept)
         for dependent, coupler in self.couplers.items():
             if dependent not in self.carried:
                 if coupler.independent not in self.carried:
@@ -275,9 +299,10 @@ class _Converter:
         frames: dict[str, str] = {}
         root_graphics = () if self.root_body == GROUND else (self.graphic(self.root_body, np.eye(4)),)
         root_name = _safe(self.root_body)
+        root_what = "ground" if self.root_body == GROUND else f"body {self.root_body!r}"
         joints.append(Joint(root_name, JointType.FIXED, graphics=root_graphics,
-                            description=f"OpenSim {'ground' if self.root_body == GROUND else 'body ' + repr(self.root_body)}"
-                                        f" of {self.model.path.name}: the frame everything below is placed in"))
+                            description=f"OpenSim {root_what} of {self.model.path.name}: the frame everything "
+                                        "below is placed in"))
         if root_graphics:
             frames[self.root_body] = f"{root_name}.{root_graphics[0].name}"
         # Where each body's frame sits in the frame of the rigbridge joint that carries it.
@@ -314,6 +339,10 @@ class _Converter:
             if not axis.coordinates and not isinstance(axis.function, Constant):
                 raise self.src.error(axis.element, f"{what}, axis {axis.name!r}: a function of no coordinate "
                                                    "must be a Constant")
+        for axis in osim.axes:  # a coordinate no Dof can carry is reported at its first axis
+            if axis.coordinates and axis.coordinates[0] not in self.carried | self.followed | self.displaced:
+                self.as_function_of_dof(axis.coordinates[0], axis.function, 1.0, f"{what}, axis {axis.name!r}",
+                                        axis.element)
         # Constant translations are part of the placement (translations commute).
         # OpenSim moves along the unit vector of an axis, however long it is written.
         fixed = sum((a.function.value * _unit(a.direction) for a in translations if not a.coordinates),
@@ -404,7 +433,8 @@ class _Converter:
             rest = carried.scale * c.default + carried.shift
             if c.locked:
                 low = high = rest
-                self.notes.append(f"{coordinate} is locked in the model: its Dof is fixed at {rest:g} {_unit_name(kind)}")
+                self.notes.append(f"{coordinate} is locked in the model: its Dof is fixed at {rest:g} "
+                                  f"{_unit_name(kind)}")
             elif not low <= rest <= high:
                 self.notes.append(f"{coordinate}: default {rest:g} lies outside its range; rest moved into it")
                 rest = min(max(rest, low), high)
@@ -478,6 +508,15 @@ class _Converter:
                                 joint.rotation_deg, joint.graphics, joint.description))
         return Body(body.name, tuple(joints), body.modifiers, body.couplings, body.description)
 
+    def coordinate_dofs(self) -> dict[str, CoordinateDof]:
+        found = {name: CoordinateDof(c.dof, c.scale, c.shift, driven=name in self.couplers)
+                 for name, c in self.carried.items()}
+        for name, axis in self.displaced.items():
+            joint, _ = self.coordinates[name]
+            found[name] = CoordinateDof(f"{_safe(joint.name)}.{_safe(name)}",
+                                        curve=axis.function.rescaled(1.0, self.factor(axis.rotation)))
+        return found
+
     # -- drawing --------------------------------------------------------------------------------
 
     def graphic(self, body: str, frame: np.ndarray) -> GraphicObject:
@@ -486,19 +525,24 @@ class _Converter:
         reach = [np.linalg.norm(j.parent_offset[:3, 3]) for j in self.model.joints if j.parent_body == body]
         mass_center = self.model.mass_centers.get(body, np.zeros(3))
         length_mm = max(max(reach, default=0.0), 2.0 * float(np.linalg.norm(mass_center)), 0.03) * MM_PER_M
-        width_mm = max(0.14 * length_mm, 12.0)
+        shape = _shape_for(body)
+        width, depth = _PROPORTIONS.get(shape, (0.14, 0.14))
+        size_mm = (round(length_mm, 1), round(max(width * length_mm, 10.0), 1), round(max(depth * length_mm, 10.0), 1))
         translation_mm, rotation_deg = _placement_mm(frame)
-        return GraphicObject(_safe(body), shape=_shape_for(body), size_mm=(round(length_mm, 1), round(width_mm, 1),
-                                                                             round(width_mm, 1)),
-                             translation_mm=translation_mm, rotation_deg=rotation_deg)
+        return GraphicObject(_safe(body), shape=shape, size_mm=size_mm, translation_mm=translation_mm,
+                             rotation_deg=rotation_deg)
 
 
-_SHAPE_ALIASES = {"calcn": "calcaneus", "torso": "thorax", "head": "skull", "lunate": "box", "hand": "hand",
-                  "humerus": "humerus", "ulna": "ulna", "radius": "radius", "pelvis": "pelvis"}
+# Width and depth of a drawn bone as fractions of its length (the bundled knee's patella is
+# 45 x 20 x 40 mm); other bones are drawn slender.
+_PROPORTIONS = {"patella": (0.45, 0.9), "pelvis": (0.8, 1.2), "thorax": (0.6, 0.5), "skull": (0.8, 0.9),
+                "hand": (0.45, 0.15), "talus": (0.8, 0.6), "calcaneus": (0.5, 0.4), "toes": (0.8, 0.3)}
+_SHAPE_ALIASES = {"calcn": "calcaneus", "torso": "thorax", "head": "skull"}
 
 
 def _shape_for(body: str) -> str:
-    stem = re.sub(r"(_[rl]|[rl])$", "", body.lower())
+    """The built-in shape an OpenSim body's name calls for (femur_r -> femur), else a box."""
+    stem = re.sub(r"_(r|l|right|left)$", "", body.lower())
     stem = _SHAPE_ALIASES.get(stem, stem)
     return stem if stem in SHAPES else "box"
 
@@ -528,8 +572,5 @@ def convert(model: OsimModel, joints: list[str] | None = None, name: str | None 
     as a rigbridge Body."""
     body_name = _safe(name or model.name)
     converter = _Converter(model, joints, body_name)
-    try:
-        body, frames = converter.convert()
-    except FileFormatError:
-        raise
-    return OsimImport(body, frames, converter.skipped, converter.notes)
+    body, frames = converter.convert()
+    return OsimImport(body, frames, converter.coordinate_dofs(), converter.skipped, converter.notes)

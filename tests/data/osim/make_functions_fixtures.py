@@ -88,7 +88,7 @@ HEADER = """<?xml version="1.0" encoding="UTF-8" ?>
 
 def ind(s, n):
     pad = " " * n
-    return "\n".join(pad + l if l else l for l in s.split("\n"))
+    return "\n".join(pad + line if line else line for line in s.split("\n"))
 
 def func_xml(f, name_attr):
     kind, p = f
@@ -125,9 +125,9 @@ def st_xml(st, v3):
     return "\n".join(out)
 
 def body40(b):
-    n, m, com, I = b
+    n, m, com, inertia = b
     return (f'<Body name="{n}">\n  <mass>{m}</mass>\n  <mass_center>{com}</mass_center>\n'
-            f'  <inertia>{I}</inertia>\n</Body>')
+            f'  <inertia>{inertia}</inertia>\n</Body>')
 
 def frame40(name, parent_path, t, r):
     return (f'<PhysicalOffsetFrame name="{name}">\n  <socket_parent>{parent_path}</socket_parent>\n'
@@ -165,7 +165,8 @@ def coupler(v3):
             f'  <scale_factor>1</scale_factor>\n</CoordinateCouplerConstraint>')
 
 def write40():
-    s = HEADER.format(layout="4.x", ver="40000", twin="functions_30000.osim (same kinematics, OpenSim 3.x layout).", extra="")
+    s = HEADER.format(layout="4.x", ver="40000", extra="",
+                      twin="functions_30000.osim (same kinematics, OpenSim 3.x layout).")
     s += '<OpenSimDocument Version="40000">\n  <Model name="functions">\n    <Ground name="ground" />\n'
     s += "    <gravity>0 -9.80665 0</gravity>\n"
     s += '    <BodySet name="bodyset">\n      <objects>\n'
@@ -198,11 +199,11 @@ def joint30(j):
     return "\n".join(parts)
 
 def body30(b, j):
-    n, m, com, I = b
-    I = I.split()
+    n, m, com, inertia = b
+    inertia = inertia.split()
     names = ["xx", "yy", "zz", "xy", "xz", "yz"]
     s = f'<Body name="{n}">\n  <mass>{m}</mass>\n  <mass_center>{com}</mass_center>\n'
-    s += "".join(f"  <inertia_{k}>{v}</inertia_{k}>\n" for k, v in zip(names, I))
+    s += "".join(f"  <inertia_{k}>{v}</inertia_{k}>\n" for k, v in zip(names, inertia))
     if j is None:
         s += "  <Joint />\n"
     else:
@@ -216,7 +217,8 @@ def write30():
              "  OpenSim 4.6 (it derives rotational/translational/coupled from the functions).\n"
              "  All function types of the 4.x twin are OpenSim 3.x function classes, and all joint types\n"
              "  used here existed in 3.x, so nothing is left out.\n")
-    s = HEADER.format(layout="3.x", ver="30000", twin="functions_40000.osim (same kinematics, OpenSim 4.x layout).", extra=extra)
+    s = HEADER.format(layout="3.x", ver="30000", extra=extra,
+                      twin="functions_40000.osim (same kinematics, OpenSim 4.x layout).")
     s += '<OpenSimDocument Version="30000">\n  <Model name="functions">\n'
     s += "    <gravity>0 -9.80665 0</gravity>\n"
     s += "    <BodySet>\n      <objects>\n"
