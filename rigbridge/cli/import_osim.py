@@ -9,6 +9,7 @@ from pathlib import Path
 from rigbridge.cli.validate import body_summary
 from rigbridge.formats import load_body, save_body
 from rigbridge.formats.osim import import_osim
+from rigbridge.formats.osim.to_body import rigbridge_name
 
 EPILOG = """\
 examples:
@@ -46,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     joints = [j.strip() for j in args.joints.split(",") if j.strip()] if args.joints else None
     output = Path(args.output)
-    result = import_osim(args.model, joints, args.name or output.stem.removesuffix(".body"))
+    result = import_osim(args.model, joints, args.name or rigbridge_name(output.stem))
     save_body(result.body, output)
     load_body(output)  # what was written reads back as a body
     if result.skipped_line():

@@ -287,8 +287,8 @@ class _Converter:
                 axis, slope, intercept = carrier
                 # A Dof turns the other way about the reversed axis: its value rises with q.
                 k = self.factor(axis.rotation) * math.copysign(1.0, slope)
-                self.carried[coordinate.name] = _Carried(f"{_safe(joint.name)}.{_safe(coordinate.name)}",
-                                                         k * slope, k * intercept)
+                self.carried[coordinate.name] = _Carried(_dof_key(joint.name, coordinate.name), k * slope,
+                                                         k * intercept)
         for dependent, coupler in self.couplers.items():
             if dependent not in self.carried:
                 if coupler.independent not in self.carried:
@@ -298,7 +298,7 @@ class _Converter:
         joints: list[Joint] = []
         frames: dict[str, str] = {}
         root_graphics = () if self.root_body == GROUND else (self.graphic(self.root_body, np.eye(4)),)
-        root_name = _safe(self.root_body)
+        root_name = rigbridge_name(self.root_body)
         root_what = "ground" if self.root_body == GROUND else f"body {self.root_body!r}"
         joints.append(Joint(root_name, JointType.FIXED, graphics=root_graphics,
                             description=f"OpenSim {root_what} of {self.model.path.name}: the frame everything "
@@ -387,7 +387,7 @@ class _Converter:
                 (JointType.UNIAXIAL, JointType.BIAXIAL, JointType.POLYAXIAL)[n_rot - 1])
         description = f"OpenSim {osim.type} {osim.name!r}: {osim.parent_body} -> {osim.child_body}"
         try:
-            joint = Joint(_safe(osim.name), kind, tuple(dofs), parent, translation_mm, rotation_deg,
+            joint = Joint(rigbridge_name(osim.name), kind, tuple(dofs), parent, translation_mm, rotation_deg,
                           description=description)
         except ModelError as e:
             raise self.src.error(osim.element, f"{what}: {e}") from None
@@ -411,7 +411,7 @@ class _Converter:
         self.notes.append(f"{coordinate} moves only axis {axis.name} of {osim.name}, through a "
                           f"{type(axis.function).__name__}: its Dof is that axis's displacement "
                           f"({_unit_name(kind)}), not {coordinate} itself")
-        return self.make_dof(_safe(coordinate), kind, tuple(float(v) for v in axis.direction), low, high, rest,
+        return self.make_dof(rigbridge_name(coordinate), kind, tuple(float(v) for v in axis.direction), low, high, rest,
                              translation_mm, rotation_deg,
                              f"OpenSim coordinate {coordinate!r} moves this axis through a curve; the Dof's value is "
                              "the axis's displacement", axis)
@@ -448,12 +448,12 @@ class _Converter:
                 description += f" q (radians or metres): this Dof's value is {carried.scale:g} q + {carried.shift:g}"
                 self.notes.append(f"{coordinate}: its Dof's value is {carried.scale:g} q + {carried.shift:g}, not q "
                                   f"in {_unit_name(kind)} (the model moves axis {axis.name} by a LinearFunction of it)")
-            return self.make_dof(_safe(coordinate), kind, direction, low, high, rest, translation_mm, rotation_deg,
-                                 description, axis)
+            return self.make_dof(rigbridge_name(coordinate), kind, direction, low, high, rest, translation_mm,
+                                 rotation_deg, description, axis)
         y_factor = self.factor(axis.rotation)
         driver, curve = self.as_function_of_dof(coordinate, axis.function, y_factor, what, axis.element)
-        name = _safe(axis.name)
-        self.couplings.append(Coupling(f"{_safe(osim.name)}.{name}", driver, curve, CurveInput.VALUE))
+        name = rigbridge_name(axis.name)
+        self.couplings.append(Coupling(_dof_key(osim.name, axis.name), driver, curve, CurveInput.VALUE))
         return self.make_dof(name, kind, direction, 0.0, 0.0, 0.0, translation_mm, rotation_deg,
                              f"OpenSim axis {axis.name!r}, a function of {coordinate!r}: driven (its range is "
                              "what the curve sweeps)", axis)
@@ -513,7 +513,7 @@ class _Converter:
                  for name, c in self.carried.items()}
         for name, axis in self.displaced.items():
             joint, _ = self.coordinates[name]
-            found[name] = CoordinateDof(f"{_safe(joint.name)}.{_safe(name)}",
+            found[name] = CoordinateDof(_dof_key(joint.name, name),
                                         curve=axis.function.rescaled(1.0, self.factor(axis.rotation)))
         return found
 
@@ -529,7 +529,7 @@ class _Converter:
         width, depth = _PROPORTIONS.get(shape, (0.14, 0.14))
         size_mm = (round(length_mm, 1), round(max(width * length_mm, 10.0), 1), round(max(depth * length_mm, 10.0), 1))
         translation_mm, rotation_deg = _placement_mm(frame)
-        return GraphicObject(_safe(body), shape=shape, size_mm=size_mm, translation_mm=translation_mm,
+        return GraphicObject(rigbridge_name(body), shape=shape, size_mm=size_mm, translation_mm=translation_mm,
                              rotation_deg=rotation_deg)
 
 
@@ -547,10 +547,15 @@ def _shape_for(body: str) -> str:
     return stem if stem in SHAPES else "box"
 
 
-def _safe(name: str) -> str:
+def rigbridge_name(name: str) -> str:
     """An OpenSim name as a rigbridge name (letters, digits, _ and -, not starting with a digit)."""
     safe = re.sub(r"[^A-Za-z0-9_\-]", "_", name)
     return safe if _NAME.fullmatch(safe) else f"_{safe}"
+
+
+def _dof_key(joint: str, dof: str) -> str:
+    """"joint.dof" of an OpenSim joint and coordinate (or axis), as the body names them."""
+    return f"{rigbridge_name(joint)}.{rigbridge_name(dof)}"
 
 
 def _unit_name(kind: DofKind) -> str:
@@ -570,7 +575,21 @@ def _with_sliding(dof: Dof, sliding: SlidingCurve) -> Dof:
 def convert(model: OsimModel, joints: list[str] | None = None, name: str | None = None) -> OsimImport:
     """The joints of ``model`` (all, or those named, with the body they hang from as the root)
     as a rigbridge Body."""
-    body_name = _safe(name or model.name)
-    converter = _Converter(model, joints, body_name)
+    if name is not None and not _NAME.fullmatch(name):
+        raise OsimImportError(f"the body name {name!r} must start with a letter or _ and go on with letters, digits, "
+                              "_ or -")
+    converter = _Converter(model, joints, name or rigbridge_name(model.name))
     body, frames = converter.convert()
+    renamed = sorted({n for n in _names_in(converter.joints) if rigbridge_name(n) != n})
+    if renamed:
+        converter.notes.append("OpenSim names that are not rigbridge names were changed: "
+                               + ", ".join(f"{n!r} -> {rigbridge_name(n)!r}" for n in renamed))
     return OsimImport(body, frames, converter.coordinate_dofs(), converter.skipped, converter.notes)
+
+
+def _names_in(joints: list[OsimJoint]) -> set[str]:
+    """The OpenSim names that become rigbridge names: joints, coordinates, axes, bodies."""
+    names: set[str] = set()
+    for j in joints:
+        names |= {j.name, j.parent_body, j.child_body} | {c.name for c in j.coordinates} | {a.name for a in j.axes}
+    return names
