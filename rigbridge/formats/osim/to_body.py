@@ -81,13 +81,30 @@ class OsimImport:
     body_frames: dict[str, str]
     # OpenSim coordinate -> its Dof (coordinates a constraint sets through curves have none).
     coordinates: dict[str, CoordinateDof] = field(default_factory=dict)
-    skipped: Counter = field(default_factory=Counter)
+    skipped: Counter = field(default_factory=Counter)  # what a rigbridge body cannot hold
     notes: list[str] = field(default_factory=list)
+    unselected: Counter = field(default_factory=Counter)  # joints (and their constraints) not asked for
 
     def skipped_line(self) -> str:
-        """The one summary line of what a rigbridge body cannot hold, or ''."""
-        parts = [f"{n} {what}" for what, n in sorted(self.skipped.items(), key=lambda kv: -kv[1]) if n]
-        return "skipped (a rigbridge body has no place for them): " + ", ".join(parts) if parts else ""
+        """The one summary line of what was left out, or ''."""
+        def listed(counts: Counter) -> str:
+            return ", ".join(_counted(n, what) for what, n in sorted(counts.items(), key=lambda kv: -kv[1]) if n)
+
+        parts = []
+        if listed(self.skipped):
+            parts.append("skipped (a rigbridge body has no place for them): " + listed(self.skipped))
+        if listed(self.unselected):
+            parts.append("not selected: " + listed(self.unselected))
+        return "; ".join(parts)
+
+
+def _counted(n: int, plural: str) -> str:
+    """"2 markers", "1 marker"; "1 contact geometry (...)": the noun before any brackets."""
+    if n != 1:
+        return f"{n} {plural}"
+    noun, bracket, rest = plural.partition(" (")
+    noun = noun[:-3] + "y" if noun.endswith("ies") else noun.removesuffix("s")
+    return f"1 {noun}{bracket}{rest}"
 
 
 # ---- small geometry --------------------------------------------------------------------------
@@ -169,6 +186,7 @@ class _Converter:
         self.name = name
         self.notes: list[str] = []
         self.skipped = Counter(model.skipped)
+        self.unselected: Counter = Counter()
         self.joints = self.select(joint_names)
         self.coordinates: dict[str, tuple[OsimJoint, Coordinate]] = {
             c.name: (j, c) for j in self.joints for c in j.coordinates}
@@ -189,7 +207,7 @@ class _Converter:
         self.couplers = {}
         for coupler in model.couplers:
             if coupler.dependent not in self.coordinates:
-                self.skipped["constraints on joints not imported"] += 1
+                self.unselected["constraints"] += 1
                 continue
             if coupler.independent not in self.coordinates:
                 owner = next((j.name for j in model.joints for c in j.coordinates
@@ -230,7 +248,7 @@ class _Converter:
                 f"{self.model.path}: the joints do not form one tree: they hang from "
                 + " and ".join(map(repr, roots)) + "; add the joints that connect those bodies to --joints")
         self.root_body = roots[0]
-        self.skipped["joints not selected"] += len(self.model.joints) - len(chosen)
+        self.unselected["joints"] += len(self.model.joints) - len(chosen)
         ordered, placed = [], {self.root_body}
         while len(ordered) < len(chosen):  # parents before children
             for j in chosen:
@@ -584,7 +602,8 @@ def convert(model: OsimModel, joints: list[str] | None = None, name: str | None 
     if renamed:
         converter.notes.append("OpenSim names that are not rigbridge names were changed: "
                                + ", ".join(f"{n!r} -> {rigbridge_name(n)!r}" for n in renamed))
-    return OsimImport(body, frames, converter.coordinate_dofs(), converter.skipped, converter.notes)
+    return OsimImport(body, frames, converter.coordinate_dofs(), converter.skipped, converter.notes,
+                      converter.unselected)
 
 
 def _names_in(joints: list[OsimJoint]) -> set[str]:

@@ -423,11 +423,13 @@ def test_what_is_skipped_is_said_in_one_line(tmp_path, capsys, case_id):
     result = import_osim(model, joints.split(",") if joints else None)
     line = result.skipped_line()
     assert line.startswith("skipped (a rigbridge body has no place for them): ") and "\n" not in line
+    singular = {"forces (muscles, actuators)": "force (muscles, actuators)", "markers": "marker",
+                "wrap objects": "wrap object"}
     for label, n in counts.items():
         if n:
-            assert f"{n} {label}" in line
+            assert (f"{n} {label}" if n != 1 else f"1 {singular[label]}") in line
         else:
-            assert label not in line
+            assert singular[label].split(" (")[0] not in line
     code, output = run_cli(tmp_path, model, *(("--joints", joints) if joints else ()))
     assert code == 0
     err = capsys.readouterr().err.splitlines()
