@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from rigbridge import data
 from rigbridge.calibration import Calibration
@@ -20,12 +21,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Check a body, motion or calibration file (a path, or a bundled name such as knee) and "
         "print a short summary. A broken file prints one line, path:line:column: what is "
         "wrong, and exits with status 2. A motion is also checked against the body it names, and so is a "
-        "calibration (the bundled body of that name, or --body).",
+        "calibration (--body, else NAME.xml beside it, else the bundled body of that name).",
     )
     bundled = ", ".join(data.BUNDLED)
     p.add_argument("file", help=f"body, motion or calibration XML file, or a bundled name ({bundled})")
     p.add_argument("--body", default=None, help="the body a calibration is checked against (default: the "
-                   "bundled body it names)")
+                   "body it names, beside it or bundled)")
     p.set_defaults(run=run)
 
 
@@ -54,6 +55,13 @@ def calibration_summary(calibration: Calibration, body: Body) -> str:
             f"{count(len(calibration.passive), 'passive Dof')}")
 
 
+def calibration_body(calibration_path: Path, name: str) -> Path:
+    """The body a calibration names: NAME.xml beside it (as `rigbridge sim make-rig` leaves
+    them), else the bundled body of that name."""
+    beside = calibration_path.parent / f"{name}.xml"
+    return beside if beside.exists() else data.resolve(name)
+
+
 def run(args: argparse.Namespace) -> int:
     path = data.resolve(args.file)
     tag = root_tag(path)
@@ -62,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
         summary = motion_summary(motion, body)
     elif tag == "calibration":
         named = load_calibration(path).body  # the file on its own first: its errors come first
-        body = load_body(data.resolve(args.body or named))
+        body = load_body(data.resolve(args.body) if args.body else calibration_body(path, named))
         summary = calibration_summary(load_calibration(path, body), body)
     else:
         summary = body_summary(load_body(path))

@@ -67,6 +67,9 @@ def test_the_imported_knee_plays_on_a_generated_virtual_rig(tmp_path):
            "--calibration knee.cal.xml" in made.stdout
     body = load_body(tmp_path / "knee.xml")
     calibration = load_calibration(tmp_path / "knee.cal.xml", body)
+    checked = rigbridge("validate", "knee.cal.xml", cwd=tmp_path)  # its body found beside it
+    assert checked.returncode == 0, checked.stderr
+    assert "calibration for body 'knee': 1 servo (ids 1)" in checked.stdout
     assert calibration.dofs == ("walker_knee_r.knee_angle_r",)
     flexion = "walker_knee_r.knee_angle_r"
     (tmp_path / "bend.xml").write_text(f"""<?xml version="1.0" encoding="UTF-8"?>
