@@ -73,7 +73,7 @@ def virtual_rig_toml(calibration: Calibration, body: Body, *, baud: int = 1_000_
              "# to match its nominal calibration. Ticks are the servos' own.",
              'format_version = "1.0"',
              f"name = {json.dumps(calibration.body)}",
-             f"description = {json.dumps('Virtual rig of ' + calibration.body + ': one servo per Dof')}",
+             f"description = {json.dumps('Virtual rig of ' + calibration.body + ': one servo per independent Dof')}",
              "", "[bus]", f"baud = {baud}"]
     for servo in calibration.servos:
         profile = profile_of(servo.model)

@@ -6,10 +6,11 @@ import argparse
 import sys
 from pathlib import Path
 
+from rigbridge.atomic import replacing
 from rigbridge.cli.validate import body_summary
-from rigbridge.formats import load_body, save_body
+from rigbridge.formats import body_to_xml, load_body
 from rigbridge.formats.osim import import_osim
-from rigbridge.formats.osim.to_body import rigbridge_name
+from rigbridge.formats.osim.names import rigbridge_name
 
 EPILOG = """\
 examples:
@@ -22,8 +23,8 @@ coordinate becomes a Dof in degrees or millimetres (OpenSim's radians and metres
 its range as the Dof's limits and its default as rest. Axes that are functions of a coordinate
 become Couplings or sliding curves; CoordinateCouplerConstraints become Couplings. Muscles,
 markers, wrap objects and contact are skipped, and said so in one line. Anything in a joint that
-cannot be represented exactly is an error naming the file and line. The first joints' parent
-body is the root: with --joints knee_r the body is drawn in the femur's frame.
+cannot be represented exactly is an error naming the file and line. The body the chosen joints
+hang from is the root: with --joints knee_r the body is placed in the femur's frame.
 Next: `rigbridge sim make-rig BODY.xml` gives the body a virtual rig to play on.
 """
 
@@ -31,7 +32,7 @@ Next: `rigbridge sim make-rig BODY.xml` gives the body a virtual rig to play on.
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "import-osim", help="turn the joints of an OpenSim model (.osim) into a rigbridge body",
-        description="Turn the joints of an OpenSim model into a rigbridge body file: the same kinematics, "
+        description="Turn the joints of an OpenSim model into a rigbridge body file: the same kinematics,\n"
         "exactly, in degrees and millimetres (docs/importing-opensim.md).",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -40,7 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="import only these joints (comma-separated OpenSim joint names; default: all)")
     p.add_argument("-o", "--output", required=True, metavar="BODY.xml", help="the body file to write")
     p.add_argument("--name", default=None,
-                   help="the body's name (default: the output file's name without .xml)")
+                   help="the body's name (default: the output file's name without .xml, as a rigbridge name)")
     p.set_defaults(run=run)
 
 
@@ -48,8 +49,9 @@ def run(args: argparse.Namespace) -> int:
     joints = [j.strip() for j in args.joints.split(",") if j.strip()] if args.joints else None
     output = Path(args.output)
     result = import_osim(args.model, joints, args.name or rigbridge_name(output.stem))
-    save_body(result.body, output)
-    load_body(output)  # what was written reads back as a body
+    with replacing(output) as written:  # the file appears only once it reads back as this body
+        written.write_bytes(body_to_xml(result.body, output.parent))
+        load_body(written)
     if result.skipped_line():
         print(f"rigbridge: {result.skipped_line()}", file=sys.stderr)
     for note in result.notes:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from rigbridge.calibration.nominal import DEFAULT_MODEL
+
 EPILOG = """\
 examples:
   rigbridge sim serve                          # the bundled knee rig on a new pty
@@ -43,9 +45,10 @@ examples:
   rigbridge play knee.xml my_motion.xml --bus sim:knee.rig.toml --calibration knee.cal.xml
 
 Every independent Dof gets one servo (ids 1, 2, ... in body order), mounted so that the middle of
-its range is the horn's centre and geared so that its whole range fits in 300 degrees. A Dof whose range is a
-single value is passive. The calibration is nominal, for the virtual rig only: a real rig is
-measured with `rigbridge calibrate`.
+its range is the horn's centre and geared so that its whole range fits in 300 degrees (270 on a
+servo that turns 300 in all, such as the AX-12A). A Dof whose range is a single value is passive.
+The calibration is nominal, for the virtual rig only: a real rig is measured with
+`rigbridge calibrate`.
 """
 
 
@@ -58,7 +61,8 @@ def make_rig(args: argparse.Namespace) -> int:
 
     body_path = data.resolve(args.body)
     body = load_body(body_path)
-    prefix = Path(args.output) if args.output else body_path.with_suffix("")
+    bundled = not Path(args.body).exists()  # a bundled name: write here, not into the package
+    prefix = Path(args.output) if args.output else Path(body.name) if bundled else body_path.with_suffix("")
     rig_path, calibration_path = Path(f"{prefix}.rig.toml"), Path(f"{prefix}.cal.xml")
     calibration = nominal_calibration(body, model=args.model, bus=f"sim:{rig_path}")
     write_atomic(rig_path, virtual_rig_toml(calibration, body, baud=args.baud).encode())
@@ -66,7 +70,7 @@ def make_rig(args: argparse.Namespace) -> int:
     print(f"{rig_path}: virtual rig of {len(calibration.servos)} {args.model} for body {body.name!r}")
     print(f"{calibration_path}: its nominal calibration"
           + (f" ({len(calibration.passive)} passive Dofs)" if calibration.passive else ""))
-    print(f"play a motion on it: rigbridge play {body_path} MOTION.xml --bus sim:{rig_path} "
+    print(f"play a motion on it: rigbridge play {args.body if bundled else body_path} MOTION.xml --bus sim:{rig_path} "
           f"--calibration {calibration_path}")
     return 0
 
@@ -85,13 +89,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.set_defaults(run=run)
     m = commands.add_parser(
         "make-rig", help="a virtual rig and a nominal calibration for any body",
-        description="Write a virtual rig file (one servo per Dof) and the nominal calibration that maps the "
-        "body onto it, so that any body, an imported OpenSim knee for one, plays on virtual servos at once.",
+        description="Write a virtual rig file (one servo per independent Dof) and the nominal calibration that\n"
+        "maps the body onto it, so that any body, an imported OpenSim knee for one, plays on virtual\n"
+        "servos at once.",
         epilog=MAKE_RIG_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     m.add_argument("body", help="body XML file, or a bundled name")
     m.add_argument("-o", "--output", metavar="PREFIX", default=None,
-                   help="write PREFIX.rig.toml and PREFIX.cal.xml (default: the body file's path without .xml)")
-    m.add_argument("--model", default="XL430-W250-T", help="servo model of every servo (default XL430-W250-T)")
+                   help="write PREFIX.rig.toml and PREFIX.cal.xml (default: the body file's path without .xml; "
+                   "for a bundled body, its name in this folder)")
+    m.add_argument("--model", default=DEFAULT_MODEL, help=f"servo model of every servo (default {DEFAULT_MODEL})")
     m.add_argument("--baud", type=int, default=1_000_000, help="the rig's baud rate (default 1000000)")
     m.set_defaults(run=make_rig)

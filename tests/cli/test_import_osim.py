@@ -113,3 +113,13 @@ def test_names_that_are_not_rigbridge_names(tmp_path, capsys):
                  "--name", "my knee"]) == 2
     assert "the body name 'my knee' must start with a letter" in capsys.readouterr().err
     assert not (tmp_path / "k.xml").exists()
+
+
+def test_make_rig_for_a_bundled_body_writes_here_not_into_the_package(tmp_path):
+    from rigbridge import data
+
+    made = rigbridge("sim", "make-rig", "arm", cwd=tmp_path)
+    assert made.returncode == 0, made.stderr
+    assert (tmp_path / "arm.rig.toml").exists() and (tmp_path / "arm.cal.xml").exists()
+    assert not data.path("arm").with_suffix(".rig.toml").exists()
+    assert "rigbridge play arm MOTION.xml --bus sim:arm.rig.toml --calibration arm.cal.xml" in made.stdout

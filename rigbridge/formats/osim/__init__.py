@@ -1,13 +1,16 @@
 """OpenSim models (.osim) as rigbridge bodies: ``rigbridge import-osim`` (docs/importing-opensim.md).
 
-``read_osim`` reads either file layout into a neutral description; ``convert`` turns the chosen
-joints of it into a Body. ``import_osim`` does both.
+``read_osim`` reads either file layout into a neutral description (document.py, functions.py);
+``convert`` turns the chosen joints of it into a Body (selection.py: which joints; coordinates.py:
+what each coordinate becomes; to_body.py: joints and Dofs; drawing.py: the bones; geometry.py,
+names.py: units, frames, names). ``import_osim`` does both.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from rigbridge.formats.osim.coordinates import CoordinateDof
 from rigbridge.formats.osim.document import OsimModel, read_osim
 from rigbridge.formats.osim.to_body import OsimImport, OsimImportError, convert
 
@@ -17,4 +20,4 @@ def import_osim(path: str | Path, joints: list[str] | None = None, name: str | N
     return convert(read_osim(path), joints, name)
 
 
-__all__ = ["OsimImport", "OsimImportError", "OsimModel", "convert", "import_osim", "read_osim"]
+__all__ = ["CoordinateDof", "OsimImport", "OsimImportError", "OsimModel", "convert", "import_osim", "read_osim"]

@@ -23,8 +23,10 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from rigbridge.formats.osim.functions import child, function_in, numbers_of, read_function
+from rigbridge.errors import FileFormatError
+from rigbridge.formats.osim.functions import child, function_in, numbers_of, read_function, single_number
 from rigbridge.formats.xmlio import XmlSource
+from rigbridge.model import transforms
 from rigbridge.model.curves import Constant, Curve, Linear
 
 GROUND = "ground"
@@ -32,10 +34,9 @@ GROUND = "ground"
 
 @dataclass(frozen=True)
 class Coordinate:
-    """An OpenSim coordinate: radians when rotational, metres when translational."""
+    """An OpenSim coordinate: radians when it turns an axis, metres when it moves one along."""
 
     name: str
-    rotational: bool
     default: float
     range: tuple[float, float]
     clamped: bool
@@ -80,11 +81,17 @@ class Coupler:
     independent: str
     dependent: str
     function: Curve
+    enforced: bool
     element: etree._Element = field(compare=False, repr=False)
 
 
 @dataclass
 class OsimModel:
+    """An .osim file's joints. A joint or constraint that cannot be read is kept as its error in
+    ``problems`` (by joint name) or ``coupler_problems`` (by dependent coordinate): it stops an
+    import only when the import needs it, so the knee of a model whose shoulder rigbridge cannot
+    represent still imports."""
+
     src: XmlSource
     name: str
     version: int
@@ -92,6 +99,8 @@ class OsimModel:
     joints: list[OsimJoint]
     couplers: list[Coupler]
     skipped: Counter = field(default_factory=Counter)  # what a rigbridge body cannot hold
+    problems: dict[str, FileFormatError] = field(default_factory=dict)
+    coupler_problems: list[tuple[str, FileFormatError]] = field(default_factory=list)
 
     @property
     def path(self) -> Path:
@@ -100,23 +109,9 @@ class OsimModel:
 
 # ---- geometry ----------------------------------------------------------------------------
 
-def _rotation(axis: np.ndarray, angle_rad: float) -> np.ndarray:
-    x, y, z = axis
-    c, s, t = np.cos(angle_rad), np.sin(angle_rad), 1 - np.cos(angle_rad)
-    return np.array([[c + x * x * t, x * y * t - z * s, x * z * t + y * s],
-                     [y * x * t + z * s, c + y * y * t, y * z * t - x * s],
-                     [z * x * t - y * s, z * y * t + x * s, c + z * z * t]])
-
-
 def offset(translation_m, orientation_xyz_rad) -> np.ndarray:
     """T(translation) . Rx . Ry . Rz: OpenSim's frame offset (body-fixed x-y-z orientation)."""
-    m = np.eye(4)
-    m[:3, 3] = translation_m
-    rotation = np.eye(3)
-    for axis, angle in zip(np.eye(3), orientation_xyz_rad):
-        rotation = rotation @ _rotation(axis, angle)
-    m[:3, :3] = rotation
-    return m
+    return transforms.placement(tuple(translation_m), tuple(np.degrees(orientation_xyz_rad)))
 
 
 # ---- joint types other than CustomJoint, as the axes of the same motion ----------------
@@ -175,6 +170,8 @@ class _Reader:
         if self.version < 30000:
             raise self.src.error(root, f"version {self.version} is older than OpenSim 3 (30000): open it in "
                                        "OpenSim and save it again to convert it", "Version")
+        self.problems: dict[str, FileFormatError] = {}
+        self.coupler_problems: list[tuple[str, FileFormatError]] = []
         model = root.find("Model")
         if model is None:
             raise self.src.error(root, "the file holds no <Model>")
@@ -227,19 +224,20 @@ class _Reader:
         joints = self.read_joints_4() if self.layout == 4 else self.read_joints_3()
         couplers = []
         for constraint in _objects(model.find("ConstraintSet")):
-            if constraint.tag == "CoordinateCouplerConstraint":
-                couplers.append(self.coupler(constraint))
-            else:
+            if constraint.tag != "CoordinateCouplerConstraint":
                 self.skipped[f"constraints ({constraint.tag})"] += 1
+                continue
+            try:
+                couplers.append(self.coupler(constraint))
+            except FileFormatError as e:
+                self.coupler_problems.append((self.text(constraint, "dependent_coordinate_name"), e))
         return OsimModel(self.src, model.get("name", self.src.path.stem), self.version, mass_centers,
-                         joints, couplers, +self.skipped)
+                         joints, couplers, +self.skipped, self.problems, self.coupler_problems)
 
     def coupler(self, element: etree._Element) -> Coupler:
         name = element.get("name", "")
         what = f"constraint {name!r}"
-        if self.flag(element, "isDisabled", False) or not self.flag(element, "isEnforced", True):
-            raise self.src.error(element, f"{what} is not enforced; rigbridge would enforce it: enable it in "
-                                          "OpenSim or delete it")
+        enforced = self.flag(element, "isEnforced", True) and not self.flag(element, "isDisabled", False)
         independent = self.text(element, "independent_coordinate_names").split()
         if len(independent) != 1:
             raise self.src.error(element, f"{what}: rigbridge couples one coordinate to one other; this "
@@ -249,8 +247,8 @@ class _Reader:
         function = function_in(self.src, holder, what)
         scale = element.find("scale_factor")
         if scale is not None:
-            function = function.reparametrised(1.0, 0.0, _single_number(self, scale, what), 0.0)
-        return Coupler(name, independent[0], dependent, function, element)
+            function = function.reparametrised(1.0, 0.0, single_number(self.src, scale, what), 0.0)
+        return Coupler(name, independent[0], dependent, function, enforced, element)
 
     # -- version 40000: JointSet, sockets, offset frames -------------------------------------
 
@@ -259,20 +257,25 @@ class _Reader:
         frames: dict[str, tuple[str, np.ndarray]] = {}  # component path -> (its frame's parent path, offset)
         bodies = {f"/bodyset/{b.get('name')}" for b in _objects(model.find("BodySet"))}
         places: dict[str, etree._Element] = {}
+        broken: dict[str, FileFormatError] = {}  # frames that cannot be read: an error if a joint uses them
 
         def collect(owner_path: str, holder: etree._Element | None) -> None:
             for frame in _elements(holder):
+                path = f"{owner_path}/{frame.get('name')}"
                 if frame.tag != "PhysicalOffsetFrame":
                     if holder.tag == "frames":  # a joint's own frames: all of them matter
-                        raise self.src.error(frame, f"<{frame.tag}> in the frames of {owner_path!r}: rigbridge "
-                                                    "reads PhysicalOffsetFrames only")
+                        broken[owner_path] = self.src.error(frame, f"<{frame.tag}> in the frames of {owner_path!r}: "
+                                                                   "rigbridge reads PhysicalOffsetFrames only")
                     continue
-                path = f"{owner_path}/{frame.get('name')}"
                 what = f"frame {path!r}"
-                self.only(frame, _FRAME_CHILDREN, what)
-                parent = self.text(frame, "socket_parent")
-                offset_ = offset(self.vector(frame, "translation", what), self.vector(frame, "orientation", what))
-                frames[path] = (_join(path, parent), offset_)
+                try:
+                    self.only(frame, _FRAME_CHILDREN, what)
+                    parent = self.text(frame, "socket_parent")
+                    placed = offset(self.vector(frame, "translation", what), self.vector(frame, "orientation", what))
+                except FileFormatError as e:
+                    broken[path] = e
+                    continue
+                frames[path] = (_join(path, parent), placed)
                 places[path] = frame.find("socket_parent") if frame.find("socket_parent") is not None else frame
                 collect(path, frame.find("components"))
 
@@ -288,40 +291,55 @@ class _Reader:
                 return GROUND, np.eye(4)
             if path in bodies:
                 return path.rsplit("/", 1)[1], np.eye(4)
+            if path in broken:
+                raise broken[path]
             if path not in frames or path in seen:
                 raise self.src.error(element, f"no body or frame at {path!r}")
             parent, offset_ = frames[path]
             body, base = to_body(parent, places[path], (*seen, path))
             return body, base @ offset_
 
-        joints = []
-        for joint in joint_elements:
-            name = joint.get("name", "")
+        def read(joint: etree._Element, name: str) -> OsimJoint:
             what = f"joint {name!r}"
             self.check_type(joint, what)
             self.only(joint, _JOINT_CHILDREN[4], what)
+            if f"/jointset/{name}" in broken:
+                raise broken[f"/jointset/{name}"]
             ends = []
             for socket in ("socket_parent_frame", "socket_child_frame"):
                 found = child(self.src, joint, socket, what)
                 ends.append(to_body(_join(f"/jointset/{name}", (found.text or "").strip()), found))
             (parent, x_pf), (body, x_bm) = ends
-            coordinates = tuple(self.coordinate(c, what, joint) for c in _elements(joint.find("coordinates")))
-            joints.append(self.joint(joint, name, parent, body, x_pf, x_bm, coordinates))
+            coordinates = tuple(self.coordinate(c, what) for c in _elements(joint.find("coordinates")))
+            return self.joint(joint, name, parent, body, x_pf, x_bm, coordinates)
+
+        return self.each_joint([(j, j.get("name", "")) for j in joint_elements], read)
+
+    def each_joint(self, found: list[tuple[etree._Element, str]], read) -> list[OsimJoint]:
+        """Every joint read; the error of one that cannot be is kept in ``problems``."""
+        joints = []
+        for element, name in found:
+            try:
+                joints.append(read(element, name))
+            except FileFormatError as e:
+                self.problems[name] = e
         return joints
 
     # -- version 30000: joints inside their child bodies -------------------------------------
 
     def read_joints_3(self) -> list[OsimJoint]:
-        joints = []
+        bodies = {b.get("name", "") for b in _objects(self.model.find("BodySet"))} | {GROUND}
+        found = []
         for body in _objects(self.model.find("BodySet")):
-            holder = body.find("Joint")
-            typed = _elements(holder)
-            if not typed:
-                continue  # ground, or a body that hangs from nothing
+            typed = _elements(body.find("Joint"))
+            if typed:  # ground and a body that hangs from nothing have an empty <Joint/>
+                found.append((body, typed[0].get("name", "")))
+
+        def read(body: etree._Element, name: str) -> OsimJoint:
+            typed = _elements(body.find("Joint"))
             if len(typed) > 1:
                 raise self.src.error(typed[1], f"body {body.get('name')!r} holds {len(typed)} joints; one is allowed")
             joint = typed[0]
-            name = joint.get("name", "")
             what = f"joint {name!r}"
             self.check_type(joint, what)
             self.only(joint, _JOINT_CHILDREN[3], what)
@@ -329,12 +347,16 @@ class _Reader:
                 raise self.src.error(joint.find("reverse"), f"{what}: a reversed joint (<reverse>true) cannot be "
                                                             "imported; reverse it in OpenSim first")
             parent = self.text(joint, "parent_body") or GROUND
+            if parent not in bodies:
+                raise self.src.error(joint.find("parent_body"), f"{what}: its parent_body {parent!r} is not a body "
+                                                                "of the model")
             x_pf = offset(self.vector(joint, "location_in_parent", what),
                           self.vector(joint, "orientation_in_parent", what))
             x_bm = offset(self.vector(joint, "location", what), self.vector(joint, "orientation", what))
-            coordinates = tuple(self.coordinate(c, what, joint) for c in _objects(joint.find("CoordinateSet")))
-            joints.append(self.joint(joint, name, parent, body.get("name", ""), x_pf, x_bm, coordinates))
-        return joints
+            coordinates = tuple(self.coordinate(c, what) for c in _objects(joint.find("CoordinateSet")))
+            return self.joint(joint, name, parent, body.get("name", ""), x_pf, x_bm, coordinates)
+
+        return self.each_joint(found, read)
 
     # -- shared: types, coordinates, axes --------------------------------------------------------
 
@@ -343,7 +365,7 @@ class _Reader:
             raise self.src.error(joint, f"{what}: the joint type <{joint.tag}> cannot be imported (rigbridge reads "
                                         + ", ".join(JOINT_TYPES) + ")")
 
-    def coordinate(self, element: etree._Element, what: str, joint: etree._Element) -> Coordinate:
+    def coordinate(self, element: etree._Element, what: str) -> Coordinate:
         name = element.get("name", "")
         what = f"coordinate {name!r} of {what}"
         if element.tag != "Coordinate":
@@ -353,7 +375,7 @@ class _Reader:
             raise self.src.error(element.find("prescribed"), f"{what} is prescribed (a function of time); a rig "
                                                              "Dof is moved by its motion file: unprescribe it first")
         found = element.find("default_value")
-        default = _single_number(self, found, what) if found is not None else 0.0
+        default = single_number(self.src, found, what) if found is not None else 0.0
         range_ = element.find("range")
         ends = numbers_of(self.src, range_, what) if range_ is not None else (-np.inf, np.inf)
         if len(ends) != 2:
@@ -361,10 +383,9 @@ class _Reader:
         low, high = ends
         if not low <= high:
             raise self.src.error(range_, f"{what}: its range {low:g} {high:g} is not lowest first")
-        motion = self.text(element, "motion_type")
-        rotational = motion != "translational" if motion else None
-        return Coordinate(name, rotational, default, (low, high), self.flag(element, "clamped"),
-                          self.flag(element, "locked"), element)
+        # 3.x's motion_type is not read: OpenSim itself takes it from the axes the coordinate moves.
+        return Coordinate(name, default, (low, high), self.flag(element, "clamped"), self.flag(element, "locked"),
+                          element)
 
     def joint(self, joint: etree._Element, name: str, parent: str, body: str, x_pf: np.ndarray, x_bm: np.ndarray,
               coordinates: tuple[Coordinate, ...]) -> OsimJoint:
@@ -382,15 +403,6 @@ class _Reader:
             axes = tuple(Axis(f"{'rotation' if rot else 'translation'}{k + 1}", rot, direction,
                               (coordinates[i].name,), Linear(1.0), joint)
                          for k, (rot, direction, i) in enumerate(pattern))
-        # A coordinate is rotational when it turns an axis (3.x files say so themselves).
-        rotational = {}
-        for axis in axes:
-            for c in axis.coordinates:
-                rotational.setdefault(c, axis.rotation)
-        coordinates = tuple(
-            c if c.rotational is not None else Coordinate(c.name, rotational.get(c.name, True), c.default,
-                                                          c.range, c.clamped, c.locked, c.element)
-            for c in coordinates)
         return OsimJoint(name, joint.tag, parent, body, x_pf, x_bm, coordinates, axes, joint)
 
     def spatial_transform(self, joint: etree._Element, what: str,
@@ -431,13 +443,6 @@ class _Reader:
             raise self.src.error((wrapped + named)[1], f"{what} has {len(wrapped + named)} functions; a "
                                                        "TransformAxis has one")
         return function_in(self.src, wrapped[0], what) if wrapped else read_function(self.src, named[0], what)
-
-
-def _single_number(reader: _Reader, element: etree._Element, what: str) -> float:
-    values = numbers_of(reader.src, element, what)
-    if len(values) != 1:
-        raise reader.src.error(element, f"<{element.tag}> of {what} must be one number")
-    return values[0]
 
 
 def _join(owner: str, path: str) -> str:

@@ -47,7 +47,7 @@ def _knots(kind: type[Curve]) -> Callable[[XmlSource, etree._Element, str], Curv
 
 
 def _constant(src: XmlSource, element: etree._Element, what: str) -> Curve:
-    return Constant(_single(src, child(src, element, "value", what), what))
+    return Constant(single_number(src, child(src, element, "value", what), what))
 
 
 def _linear(src: XmlSource, element: etree._Element, what: str) -> Curve:
@@ -63,12 +63,13 @@ def _polynomial(src: XmlSource, element: etree._Element, what: str) -> Curve:
 
 
 def _multiplier(src: XmlSource, element: etree._Element, what: str) -> Curve:
-    scale = _single(src, child(src, element, "scale", what), what)
+    scale = single_number(src, child(src, element, "scale", what), what)
     inner = function_in(src, child(src, element, "function", what), what)
     return inner.reparametrised(1.0, 0.0, scale, 0.0)
 
 
-def _single(src: XmlSource, element: etree._Element, what: str) -> float:
+def single_number(src: XmlSource, element: etree._Element, what: str) -> float:
+    """An element whose text is one number (a <value>, a <scale>, a <default_value>)."""
     values = numbers_of(src, element, what)
     if len(values) != 1:
         raise src.error(element, f"<{element.tag}> of {what} must be one number, not {len(values)}")

@@ -31,7 +31,7 @@ def walk_through() -> list[tuple[str, list[str]]]:
         for line in block.text.splitlines():
             if line.startswith("$ "):
                 steps.append((line[2:], []))
-            elif line.strip():
+            elif line.strip() and line.strip() != "...":  # "...": the page leaves the rest out
                 steps[-1][1].append(line.rstrip())
     return steps
 
@@ -65,10 +65,12 @@ def test_the_walk_through_runs_as_the_page_says(tmp_path):
 def test_the_picture_command_the_page_names_draws_it(tmp_path):
     text = PAGE.read_text()
     command = re.search(r"`(rigbridge preview rajagopal_knee\.xml [^`]+)`", text.replace("\n", " ")).group(1)
+    assert "--overlays limits,curves" in command and "--view side" in command  # what the figure shows
     shutil.copy(REFERENCE / "opensim" / "Rajagopal2016.osim", tmp_path)
     subprocess.run([sys.executable, "-m", "rigbridge", "import-osim", "Rajagopal2016.osim", "--joints",
                     "walker_knee_r,patellofemoral_r", "-o", "rajagopal_knee.xml"], cwd=tmp_path, check=True,
                    capture_output=True)
+    assert "--overlays limits,curves" in command and "--view side" in command  # as the figure is drawn
     words = shlex.split(command)
     result = subprocess.run([sys.executable, "-m", "rigbridge", *words[1:], "--size", "160x120"], cwd=tmp_path,
                             capture_output=True, text=True, timeout=120)
@@ -76,3 +78,22 @@ def test_the_picture_command_the_page_names_draws_it(tmp_path):
     assert (tmp_path / "knee.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for figure in re.findall(r"\]\((figures/[^)]+\.png)\)", text):
         assert (PAGE.parent / figure).exists(), figure
+
+
+def test_the_errors_the_page_quotes_are_the_errors_printed(tmp_path):
+    """The <twist> added to walker_knee_r, and the knee and elbow that do not connect."""
+    quoted = [b.text.strip() for b in fenced_blocks(PAGE) if b.language == "text"]
+    assert len(quoted) == 2
+    lines = (REFERENCE / "opensim" / "Rajagopal2016.osim").read_text().split("\n")
+    at = next(i for i, line in enumerate(lines) if '<CustomJoint name="walker_knee_r">' in line)
+    lines.insert(at + 1, "\t\t\t\t\t<twist>0.1</twist>")
+    (tmp_path / "knee.osim").write_text("\n".join(lines))
+    shutil.copy(REFERENCE / "opensim" / "Rajagopal2016.osim", tmp_path)
+    printed = []
+    for model, joints in (("knee.osim", "walker_knee_r,patellofemoral_r"),
+                          ("Rajagopal2016.osim", "walker_knee_r,elbow_r")):
+        result = subprocess.run([sys.executable, "-m", "rigbridge", "import-osim", model, "--joints", joints, "-o",
+                                 "k.xml"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        assert result.returncode == 2 and not (tmp_path / "k.xml").exists()
+        printed.append(result.stderr.strip())
+    assert printed == quoted

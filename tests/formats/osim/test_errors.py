@@ -199,12 +199,6 @@ CASES: dict[str, Case] = {
     "3x-reversed-joint": Case(
         KNEE3, (replace("<reverse>false</reverse>", "<reverse>true</reverse>", after=KNEE_R),),
         "<reverse>true</reverse>", "joint 'knee_r': a reversed joint (<reverse>true) cannot be imported"),
-    "4x-constraint-not-enforced": Case(
-        FUNCTIONS4, (replace("<isEnforced>true</isEnforced>", "<isEnforced>false</isEnforced>"),),
-        '<CoordinateCouplerConstraint name="couple_bc_dep">', "constraint 'couple_bc_dep' is not enforced"),
-    "3x-constraint-disabled": Case(
-        FUNCTIONS3, (replace("<isDisabled>false</isDisabled>", "<isDisabled>true</isDisabled>"),),
-        '<CoordinateCouplerConstraint name="couple_bc_dep">', "constraint 'couple_bc_dep' is not enforced"),
     # -- names that lead nowhere --
     "axis-names-unknown-coordinate": Case(
         KNEE4, (replace("<coordinates>knee_angle_r</coordinates>", "<coordinates>knee_angle</coordinates>",
@@ -435,3 +429,18 @@ def test_what_is_skipped_is_said_in_one_line(tmp_path, capsys, case_id):
     err = capsys.readouterr().err.splitlines()
     assert [row for row in err if "skipped" in row] == [f"rigbridge: {line}"]
     assert output.exists()
+
+
+@pytest.mark.parametrize(("fixture", "old", "new"), [
+    (FUNCTIONS4, "<isEnforced>true</isEnforced>", "<isEnforced>false</isEnforced>"),
+    (FUNCTIONS3, "<isDisabled>false</isDisabled>", "<isDisabled>true</isDisabled>"),
+], ids=["4x-not-enforced", "3x-disabled"])
+def test_a_disabled_constraint_is_said_and_not_imported(tmp_path, fixture, old, new):
+    """OpenSim ignores a constraint that is not enforced, so the import does too, and says so:
+    its dependent coordinate is then a Dof of its own."""
+    path = tmp_path / fixture
+    path.write_text(apply((FIXTURES / fixture).read_text(), replace(old, new)))
+    result = import_osim(path)
+    assert "constraint couple_bc_dep is disabled in the model: not imported (OpenSim ignores it too)" in result.notes
+    assert not result.body.is_driven("cj_bc.bc_dep")
+    assert all(c.driven != "cj_bc.bc_dep" for c in result.body.couplings)

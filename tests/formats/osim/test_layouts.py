@@ -101,7 +101,7 @@ def test_locked_and_unclamped_coordinates_are_said(tmp_path):
 def test_placements_survive_their_euler_angles_near_90_degrees(middle_rad):
     """OpenSim frames are stored as body-fixed x-y-z angles; Rajagopal's hand frame sits 0.0003
     degrees from the lock, where asin loses the matrix."""
-    from rigbridge.formats.osim.to_body import xyz_degrees
+    from rigbridge.formats.osim.geometry import xyz_degrees
     from rigbridge.model.transforms import placement
 
     rotation = placement((0, 0, 0), tuple(np.degrees([0.3, middle_rad, 0.7])))[:3, :3]

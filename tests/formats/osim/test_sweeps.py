@@ -13,7 +13,7 @@ import pytest
 
 from rigbridge.formats import load_body, save_body
 from rigbridge.formats.osim import import_osim
-from rigbridge.formats.osim.to_body import xyz_degrees
+from rigbridge.formats.osim.geometry import xyz_degrees
 from tests.conftest import REFERENCE, read_csv
 
 OPENSIM = REFERENCE / "opensim"
