@@ -80,8 +80,8 @@ class CoordinatePlan:
         self.followed: dict[str, Followed] = {}
         for dependent, coupler in self.couplers.items():
             self.displaced.pop(dependent, None)
+            self._check_followable(coupler)
             if dependent not in self.carried:
-                self._check_followable(coupler)
                 self.followed[dependent] = Followed(coupler.independent, coupler)
 
     def _classify(self, joint: OsimJoint, coordinate: Coordinate) -> None:

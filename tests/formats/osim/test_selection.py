@@ -148,3 +148,16 @@ def test_a_coordinate_that_moves_nothing_is_said(tmp_path):
     result = import_osim(path)
     assert "coordinate spare of knee_r moves no axis: it has no Dof" in result.notes
     assert "spare" not in result.coordinates
+
+
+def test_a_constraint_cannot_follow_a_coordinate_whose_dof_is_a_displacement(tmp_path):
+    """ab_slide moves one axis through a polynomial: its Dof is that displacement, not ab_slide,
+    so a constraint that follows ab_slide has nothing to read."""
+    path = tmp_path / "follows_displacement.osim"
+    path.write_text((FIXTURES / "functions_40000.osim").read_text().replace(
+        "<independent_coordinate_names>ab_flex</independent_coordinate_names>",
+        "<independent_coordinate_names>ab_slide</independent_coordinate_names>"))
+    with pytest.raises(FileFormatError, match="constraint 'couple_bc_dep': 'ab_slide' is a Dof only as the "
+                                              "displacement of the one axis it moves through a curve") as e:
+        import_osim(path)
+    assert e.value.line == line_of(path, '<CoordinateCouplerConstraint name="couple_bc_dep">')
