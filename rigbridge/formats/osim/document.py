@@ -216,7 +216,10 @@ class _Reader:
         mass_centers = {GROUND: np.zeros(3)}
         for body in _objects(model.find("BodySet")):
             name = body.get("name", "")
-            mass_centers[name] = self.vector(body, "mass_center", f"body {name!r}")
+            try:  # drawing only (how long a bone is drawn): never a reason to refuse a model
+                mass_centers[name] = self.vector(body, "mass_center", f"body {name!r}")
+            except FileFormatError:
+                mass_centers[name] = np.zeros(3)
             self.skipped["wrap objects"] += len(_objects(body.find("WrapObjectSet")))
         self.skipped["wrap objects"] += len(_objects(model.find("Ground/WrapObjectSet")))
         for set_tag, label in _SKIPPED_SETS.items():
