@@ -44,6 +44,14 @@ def model(tmp_path, bodies: list[str], joints: list[str], name: str = "m.osim"):
     return path
 
 
+def retag(text: str, after: str, old: str, new: str) -> str:
+    """The first <old ...>...</old> element after ``after`` renamed <new ...>...</new>."""
+    start = text.index(f"<{old}", text.index(after))
+    end = text.index(f"</{old}>", start)
+    return (text[:start] + f"<{new}" + text[start + len(old) + 1:end] + f"</{new}>"
+            + text[end + len(old) + 3:])
+
+
 def line_of(path, needle: str) -> int:
     return next(n for n, line in enumerate(path.read_text().splitlines(), start=1) if needle in line)
 
@@ -65,11 +73,7 @@ def test_a_joint_that_cannot_be_imported_stops_only_an_import_that_takes_it(tmp_
     text = text.replace('<PinJoint name="ankle_r">', '<EllipsoidJoint name="ankle_r">', 1)
     text = text.replace("</PinJoint>\n\t\t\t\t<PinJoint name=\"subtalar_r\">",
                         "</EllipsoidJoint>\n\t\t\t\t<PinJoint name=\"subtalar_r\">", 1)
-    left_knee = text.index('<CustomJoint name="walker_knee_l">')
-    spline = text.index('<SimmSpline name="function">', left_knee)
-    text = text[:spline] + '<Sine name="function">' + text[spline + len('<SimmSpline name="function">'):]
-    end = text.index("</SimmSpline>", spline)
-    text = text[:end] + "</Sine>" + text[end + len("</SimmSpline>"):]
+    text = retag(text, '<CustomJoint name="walker_knee_l">', "SimmSpline", "Sine")
     path = tmp_path / "rajagopal_variant.osim"
     path.write_text(text)
     knee = import_osim(path, KNEE)
@@ -84,11 +88,8 @@ def test_a_joint_that_cannot_be_imported_stops_only_an_import_that_takes_it(tmp_
 
 def test_a_constraint_that_cannot_be_read_stops_only_an_import_that_needs_it(tmp_path):
     text = RAJAGOPAL.read_text()
-    left = text.index('<CoordinateCouplerConstraint name="patellofemoral_knee_angle_l_con">')
-    linear = text.index("<LinearFunction>", left)
-    text = text[:linear] + "<StepFunction>" + text[linear + len("<LinearFunction>"):]
-    end = text.index("</LinearFunction>", linear)
-    text = text[:end] + "</StepFunction>" + text[end + len("</LinearFunction>"):]
+    text = retag(text, '<CoordinateCouplerConstraint name="patellofemoral_knee_angle_l_con">', "LinearFunction",
+                 "StepFunction")
     path = tmp_path / "rajagopal_variant.osim"
     path.write_text(text)
     assert import_osim(path, KNEE).unselected["constraints"] == 1
