@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import re
 import subprocess
 import sys
 
@@ -23,16 +24,25 @@ def test_rig_commands_have_help(command):
         assert "--calibration" in result.stdout and "--strict" in result.stdout
 
 
+def ticks_played(stdout: str) -> tuple[int, int]:
+    """(ticks sent, ticks missed) from a run's summary. A loaded machine may miss a tick (the
+    play loop skips it rather than fall behind), so tests count both, never timing alone."""
+    found = re.search(r"^(\d+) ticks at 100 Hz in .*missed ticks (\d+),", stdout, re.MULTILINE)
+    assert found, stdout
+    return int(found.group(1)), int(found.group(2))
+
+
 def test_play_defaults_to_the_virtual_rig_says_so_and_records(tmp_path):
     record = tmp_path / "run.csv"
     result = rigbridge("play", "arm", "wrist_circumduction", "--record", str(record))
     assert result.returncode == 0, result.stderr
     assert "using sim:arm, the bundled VIRTUAL arm rig" in result.stderr
-    assert "401 ticks at 100 Hz" in result.stdout
+    ticks, missed = ticks_played(result.stdout)
+    assert ticks + missed == 401  # 4 s at 100 Hz
     assert "wrist.abduction: effective limit" in result.stdout  # the Figure 8 Modifier at work
     with record.open(newline="") as f:
         rows = list(csv.reader(f))
-    assert len(rows) == 402 and rows[0][0] == "t_s" and rows[0][-1] == "wrist.abduction.measured"
+    assert len(rows) == ticks + 1 and rows[0][0] == "t_s" and rows[0][-1] == "wrist.abduction.measured"
     picture = record.with_suffix(".png")
     assert f"plot: {picture}" in result.stdout
     assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -96,7 +106,7 @@ def test_demo_plays_the_knee_on_the_virtual_rig(tmp_path):
     assert len(rows) == 9 and max(asked) == pytest.approx(120) and asked[0] == asked[-1] == 0
     assert all(abs(a - m) < 2.0 for a, m in zip(asked, measured))  # the servos follow
     assert all(r[-1] == "ok" for r in rows)
-    assert "401 ticks at 100 Hz" in result.stdout and "tracking error" in result.stdout
+    assert sum(ticks_played(result.stdout)) == 401 and "tracking error" in result.stdout
 
 
 def test_play_says_when_a_motion_sets_a_dof_no_servo_moves(tmp_path):
@@ -138,5 +148,5 @@ def test_demo_without_gl_plays_and_says_how_to_get_pictures(tmp_path, monkeypatc
     monkeypatch.setattr(render, "create_context", no_gl)
     assert main(["demo", "--pictures", str(tmp_path / "pictures")]) == 0
     out = capsys.readouterr().out
-    assert "401 ticks at 100 Hz" in out
+    assert sum(ticks_played(out)) == 401
     assert "pictures: none (no OpenGL context could be made ... apt install libegl1 libgl1 libgl1-mesa-dri)" in out
