@@ -11,6 +11,8 @@ and the guard can be tried on the body at once. A real rig is calibrated by
 from __future__ import annotations
 
 import json
+import math
+from dataclasses import replace
 
 from rigbridge.calibration.calibration import Calibration, check_calibration, profile_of
 from rigbridge.calibration.map import ServoMap
@@ -52,9 +54,8 @@ def nominal_calibration(body: Body, *, model: str = DEFAULT_MODEL, bus: str = ""
                          bus=bus)
         low, high = sorted(float(t) for t in servo.to_ticks([dof.min, dof.max]))
         # Whole ticks just outside the travel, so the calibrated range covers all of it.
-        low, high = max(position.min_tick, int(low // 1)), min(position.max_tick, -int(-high // 1))
-        servos.append(ServoMap(name, servo_id, profile.name, deg_per_tick, (float(low), float(high)), 1, middle,
-                               float(centre), ratio, bus=bus))
+        covering = (float(max(position.min_tick, math.floor(low))), float(min(position.max_tick, math.ceil(high))))
+        servos.append(replace(servo, range_ticks=covering))
     if not servos:
         raise CalibrationError(f"body {body.name!r} has no Dof a servo could move")
     calibration = Calibration(

@@ -137,7 +137,8 @@ class CoordinatePlan:
 
     def check_has_dof(self, axis: Axis, what: str) -> None:
         """A coordinate no Dof can carry, reported at the first axis it moves."""
-        if axis.coordinates and axis.coordinates[0] not in self.carried | self.followed | self.displaced:
+        if axis.coordinates and not any(axis.coordinates[0] in d for d in (self.carried, self.followed,
+                                                                          self.displaced)):
             self.function_of_dof(axis.coordinates[0], axis.function, 1.0, what, axis.element)
 
     def function_of_dof(self, coordinate: str, function: Curve, y_factor: float, what: str,

@@ -18,11 +18,12 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from rigbridge.errors import ModelError
+from rigbridge.errors import ModelError, PostureError
 from rigbridge.formats.osim.coordinates import CoordinateDof, CoordinatePlan, unit_factor
 from rigbridge.formats.osim.document import GROUND, Axis, OsimJoint, OsimModel
 from rigbridge.formats.osim.drawing import bone
@@ -63,6 +64,18 @@ class OsimImport:
     skipped: Counter = field(default_factory=Counter)  # what a rigbridge body cannot hold
     notes: list[str] = field(default_factory=list)
     unselected: Counter = field(default_factory=Counter)  # joints (and their constraints) not asked for
+
+    def frames_at(self, q: Mapping[str, float]) -> dict[str, np.ndarray]:
+        """Every OpenSim body's frame (4x4, millimetres, in the root's frame) with the coordinates
+        set to ``q`` (OpenSim units, radians and metres); coordinates not named stay at rest."""
+        posture = self.body.posture()
+        for name, value in q.items():
+            if name not in self.coordinates:
+                raise PostureError(f"coordinate {name!r} has no Dof in body {self.body.name!r}")
+            c = self.coordinates[name]
+            posture.set_value(c.dof, c.value(value))
+        gims = self.body.graphic_gims(posture.values)
+        return {osim_body: gims[key] for osim_body, key in self.body_frames.items()}
 
     def skipped_line(self) -> str:
         """The one summary line of what was left out, or ''."""
@@ -154,8 +167,7 @@ class _Converter:
             joint, tail = self.joint(osim, parent_joint, body_frame)
             child_frame = tail @ np.linalg.inv(osim.child_offset)
             graphic = bone(self.model, osim.child_body, child_frame)
-            joints.append(Joint(joint.name, joint.type, joint.dofs, joint.parent, joint.translation_mm,
-                                joint.rotation_deg, (graphic,), joint.description))
+            joints.append(replace(joint, graphics=(graphic,)))
             frames[osim.child_body] = f"{joint.name}.{graphic.name}"
             body_in_joint[osim.child_body] = (joint.name, child_frame)
         self.couplings += self.plan.carrier_couplings()
@@ -242,7 +254,7 @@ class _Converter:
             dof = self.dof(osim, axis, DofKind.ROTATION, pending)
             if axis is host and sliding:
                 path = Curve3(*(sliding.get(k, Constant(0.0)) for k in range(3)))
-                dof = _replace(dof, sliding=SlidingCurve(path, CurveInput.VALUE))
+                dof = replace(dof, sliding=SlidingCurve(path, CurveInput.VALUE))
             dofs.append(dof)
             pending = np.eye(4)
         return dofs, pending
@@ -328,14 +340,6 @@ def _dof(name: str, kind: DofKind, direction, limits: tuple[float, float, float]
         raise src.error(axis.element, str(e)) from None
 
 
-def _replace(dof: Dof, **changes) -> Dof:
-    fields = dict(name=dof.name, kind=dof.kind, axis=dof.axis, min=dof.min, max=dof.max, rest=dof.rest,
-                  translation_mm=dof.translation_mm, rotation_deg=dof.rotation_deg, sliding=dof.sliding,
-                  description=dof.description)
-    fields.update(changes)
-    return Dof(**fields)
-
-
 def _with_driven_ranges(body: Body) -> Body:
     """Every driven Dof with the range its Coupling's curve sweeps over its driver's range, and
     its rest where the curve puts it when the driver rests (driven Dofs were made 0..0)."""
@@ -361,17 +365,14 @@ def _with_driven_ranges(body: Body) -> Body:
 
     for name in couplings:
         sweep(name)
-    joints = []
-    for joint in body.joints:
-        dofs = []
-        for dof in joint.dofs:
-            low_high_rest = limits.get(f"{joint.name}.{dof.name}")
-            if low_high_rest is not None:
-                dof = _replace(dof, min=low_high_rest[0], max=low_high_rest[1], rest=low_high_rest[2])
-            dofs.append(dof)
-        joints.append(Joint(joint.name, joint.type, tuple(dofs), joint.parent, joint.translation_mm,
-                            joint.rotation_deg, joint.graphics, joint.description))
-    return Body(body.name, tuple(joints), body.modifiers, body.couplings, body.description)
+    def ranged(joint: Joint, dof: Dof) -> Dof:
+        found = limits.get(f"{joint.name}.{dof.name}")
+        if found is None:
+            return dof
+        # comfort None: the whole new range (a driven Dof's comfort is its range, as made)
+        return replace(dof, min=found[0], max=found[1], rest=found[2], comfort_min=None, comfort_max=None)
+
+    return replace(body, joints=tuple(replace(j, dofs=tuple(ranged(j, d) for d in j.dofs)) for j in body.joints))
 
 
 def _unit_name(kind: DofKind) -> str:

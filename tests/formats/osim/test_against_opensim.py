@@ -168,7 +168,6 @@ def largest_differences(case: Case, osim: OpenSimModel) -> tuple[float, str, flo
     """The largest difference of rotation entries and of origins (mm) over the postures, each with
     the posture and body where it is."""
     imported = import_osim(case.path, case.joints)
-    body = imported.body
     joints = None if case.joints is None else set(case.joints)
     if joints is None:
         bodies = {b.getName() for b in osim.model.getBodySet()}
@@ -189,14 +188,10 @@ def largest_differences(case: Case, osim: OpenSimModel) -> tuple[float, str, flo
         q = osim.random_coordinates(rng)
         expected = osim.pose(q)
         to_root = _rigid_inverse(expected[case.root])
-        posture = body.posture()
-        for name in free:
-            c = imported.coordinates[name]
-            posture.set_value(c.dof, c.value(q[name]))
-        frames = body.graphic_gims(posture.values)
+        frames = imported.frames_at({name: q[name] for name in free})
         for name in sorted(bodies):
             want = to_root @ expected[name]
-            got = frames[imported.body_frames[name]]
+            got = frames[name]
             for kind, difference in (("rotation", np.abs(got[:3, :3] - want[:3, :3]).max()),
                                      ("origin", np.abs(got[:3, 3] - 1000.0 * want[:3, 3]).max())):
                 if difference > worst[kind][0]:

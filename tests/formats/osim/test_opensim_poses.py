@@ -70,14 +70,10 @@ def test_body_frames_match_the_poses_opensim_wrote(model, poses):
     worst_rotation = worst_origin = 0.0
     for k, (q, expected) in sorted(poses[model].items()):
         assert set(q) == settable, f"{model} posture {k}: coordinates {sorted(set(q) ^ settable)}"
-        posture = body.posture()
-        for name, value in q.items():
-            c = imported.coordinates[name]
-            posture.set_value(c.dof, c.value(value))
-        frames = body.graphic_gims(posture.values)
-        assert set(expected) <= set(imported.body_frames), sorted(set(expected) - set(imported.body_frames))
+        frames = imported.frames_at(q)
+        assert set(expected) <= set(frames), sorted(set(expected) - set(frames))
         for name, want in expected.items():
-            got = frames[imported.body_frames[name]]
+            got = frames[name]
             rotation = float(np.abs(got[:3, :3] - want[:3, :3]).max())
             origin = float(np.abs(got[:3, 3] - 1000.0 * want[:3, 3]).max())
             where = f"{model} posture {k}, body {name}"
