@@ -5,7 +5,8 @@ from __future__ import annotations
 import difflib
 import operator
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
 
 FORMAT_VERSION = "1.0"
 """The newest profile format this loader reads; files of a newer major version are refused."""
@@ -38,22 +39,6 @@ class UnknownItemError(KeyError):
 
     def __str__(self) -> str:  # KeyError would show the message in quotes
         return str(self.args[0]) if self.args else ""
-
-
-class ReadOnlyDict(dict):
-    """A dict that refuses changes: profiles are cached and shared."""
-
-    def _refuse(self, *_args: object, **_kwargs: object) -> None:
-        raise TypeError("profile tables are read-only; copy with dict(...) to change one")
-
-    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = _refuse  # type: ignore[assignment]
-    __ior__ = _refuse  # type: ignore[assignment]
-
-    def __hash__(self) -> int:  # type: ignore[override]
-        return hash(tuple(sorted(self.items(), key=repr)))
-
-    def __reduce__(self) -> tuple:  # copy and pickle without the refused __setitem__
-        return (ReadOnlyDict, (dict(self),))
 
 
 # ---- the data classes --------------------------------------------------------------------
@@ -234,6 +219,14 @@ def _blank_index() -> dict:
     return {}
 
 
+# Profile's fields that are mappings: read-only views, since profiles are cached and shared.
+_MAPPINGS = ("baud_rates", "operating_modes", "hardware_error_bits", "mode_names")
+
+
+def _plain(value: object) -> object:
+    return dict(value) if isinstance(value, MappingProxyType) else value
+
+
 @dataclass(frozen=True)
 class Profile:
     """One Dynamixel model: its control table and facts, loaded from its TOML file."""
@@ -244,26 +237,34 @@ class Profile:
     firmware_version: int
     format_version: str
     items: tuple[ControlItem, ...]
-    baud_rates: dict[int, int]
+    baud_rates: Mapping[int, int]
     position: PositionFacts
     physical: PhysicalFacts
-    operating_modes: dict[int, str]  # mode register value -> kind; {} where no register selects modes
-    hardware_error_bits: dict[str, int]
+    operating_modes: Mapping[int, str]  # mode register value -> kind; {} where no register selects modes
+    hardware_error_bits: Mapping[str, int]
     shutdown_default: int
     features: Features
     sources: tuple[str, ...]
     aliases: tuple[str, ...] = ()
     mode_select: str = "Operating Mode"  # the item that selects the mode, or "angle_limits"
     default_mode: str = "position"
-    mode_names: dict[str, str] = field(default_factory=dict)  # e-Manual mode name -> kind
+    mode_names: Mapping[str, str] = field(default_factory=dict)  # e-Manual mode name -> kind
     baud_divisor: int | None = None  # Protocol 1.0: bps = baud_divisor / (code + 1) for any code
     unsourced: tuple[str, ...] = ()
     _by_name: dict = field(default_factory=_blank_index, init=False, repr=False, compare=False)
     _by_address: dict = field(default_factory=_blank_index, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        for name in _MAPPINGS:  # a copy behind the view: the caller's dict cannot change it either
+            object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, "_by_name", {item.name: item for item in self.items})
         object.__setattr__(self, "_by_address", {item.address: item for item in self.items})
+
+    def __hash__(self) -> int:  # a mappingproxy has no hash; equal profiles share these fields
+        return hash((self.name, self.model_number, self.items))
+
+    def __reduce__(self) -> tuple:  # a mappingproxy cannot be pickled: rebuild from plain dicts
+        return (Profile, tuple(_plain(getattr(self, f.name)) for f in fields(self) if f.init))
 
     def __repr__(self) -> str:
         return f"<Profile {self.name} (model {self.model_number}, Protocol {self.protocol}.0, {len(self.items)} items)>"

@@ -5,8 +5,9 @@ from __future__ import annotations
 import itertools
 import re
 import sys
+from dataclasses import fields
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -26,7 +27,6 @@ from rigbridge.firmware_profiles.profile import (
     Profile,
     ProfileError,
     ProfileFormatError,
-    ReadOnlyDict,
 )
 
 _FORMAT_MAJOR, _FORMAT_MINOR = (int(part) for part in FORMAT_VERSION.split("."))
@@ -43,7 +43,8 @@ class _Table:
     def __init__(self, data: Any, where: str, lenient: bool) -> None:
         if not isinstance(data, dict):
             raise ProfileError(f"{where}: expected a table")
-        self.data, self.where, self.lenient, self.seen = data, where, lenient, set()
+        self.data, self.where, self.lenient = data, where, lenient
+        self.seen: set[str] = set()
 
     def fail(self, message: str) -> ProfileError:
         return ProfileError(f"{self.where}: {message}")
@@ -55,12 +56,16 @@ class _Table:
                 raise self.fail(f"missing key {key!r}")
             return default
         value = self.data[key]
+        self._check_kind(key, value, kinds)
+        return float(value) if kinds is float else value
+
+    def _check_kind(self, key: str, value: Any, kinds: type | tuple[type, ...]) -> None:
+        """An int is also a float; true and false are not numbers (though bools are ints)."""
         numbers = (int, float) if kinds is float else kinds
         if isinstance(value, bool) and bool not in (numbers if isinstance(numbers, tuple) else (numbers,)):
             raise self.fail(f"{key!r} should be {_kind_name(kinds)}, not {value!r}")
         if not isinstance(value, numbers):
             raise self.fail(f"{key!r} should be {_kind_name(kinds)}, not {value!r}")
-        return float(value) if kinds is float else value
 
     def table(self, key: str, *, required: bool = True) -> _Table:
         self.seen.add(key)
@@ -222,118 +227,163 @@ def _mode_kind(table: _Table, value: Any) -> str:
     return value
 
 
-def _build(data: dict, where: str) -> Profile:
+# ---- one reader per table ----------------------------------------------------------------
+
+
+def _read_format_version(data: dict, where: str) -> tuple[str, int]:
+    """The file's format version and its minor number; a major version this loader does not
+    read is refused (ProfileFormatError), before anything else is looked at."""
     version = data.get("format_version")
     match = re.fullmatch(r"(\d+)\.(\d+)", version) if isinstance(version, str) else None
     if match is None:
         raise ProfileError(f"{where}: format_version should be a string like \"{FORMAT_VERSION}\", not {version!r}")
-    major, minor = int(match[1]), int(match[2])
-    if major != _FORMAT_MAJOR:
+    if int(match[1]) != _FORMAT_MAJOR:
         raise ProfileFormatError(
             f"{where}: written in profile format {version}; this loader reads format {_FORMAT_MAJOR}.x "
             f"(up to {FORMAT_VERSION}). Update rigbridge to read it."
         )
-    top = _Table(data, where, lenient=minor > _FORMAT_MINOR)
-    top.seen.add("format_version")
+    return match[0], int(match[2])
+
+
+def _read_baud_rates(table: _Table) -> dict[int, int]:
+    rates = _int_keys(table)
+    if not rates or not all(isinstance(bps, int) and not isinstance(bps, bool) and bps > 0 for bps in rates.values()):
+        raise table.fail("should map Baud Rate values to bps (positive integers)")
+    return rates
+
+
+def _read_position(table: _Table) -> PositionFacts:
+    resolution = table.get("resolution", float)
+    position = PositionFacts(
+        resolution=int(resolution) if resolution.is_integer() else resolution,
+        min_tick=table.get("min_tick", int),
+        max_tick=table.get("max_tick", int),
+        deg_per_tick=table.get("deg_per_tick", float),
+        center_tick=table.get("center_tick", int),
+        range_deg=table.get("range_deg", float, 360.0),
+    )
+    if not position.min_tick <= position.center_tick <= position.max_tick:
+        raise table.fail("center_tick should lie between min_tick and max_tick")
+    table.finish()
+    return position
+
+
+def _read_physical(table: _Table, by_name: dict[str, ControlItem]) -> PhysicalFacts:
+    physical = PhysicalFacts(
+        no_load_speed_rpm=table.get("no_load_speed_rpm", float),
+        stall_torque_nm=table.get("stall_torque_nm", float),
+        nominal_voltage_v=table.get("nominal_voltage_v", float),
+        stall_current_a=table.get("stall_current_a", float),
+        recommended_voltage_v=table.get("recommended_voltage_v", float),
+        input_voltage_min_v=table.get("input_voltage_min_v", float),
+        input_voltage_max_v=table.get("input_voltage_max_v", float),
+        gear_ratio=table.get("gear_ratio", float),
+        operating_temperature_min_c=table.get("operating_temperature_min_c", float),
+        operating_temperature_max_c=table.get("operating_temperature_max_c", float),
+        temperature_limit_c=table.get("temperature_limit_c", int),
+        overload_time_s=table.get("overload_time_s", float),
+        weight_g=table.get("weight_g", float),
+        standby_current_a=table.get("standby_current_a", float, None),
+        no_load_current_a=table.get("no_load_current_a", float, None),
+    )
+    limit = by_name.get("Temperature Limit")
+    if limit is not None and limit.initial != physical.temperature_limit_c:
+        raise table.fail(f"temperature_limit_c {physical.temperature_limit_c} differs from Temperature Limit's "
+                         f"initial value {limit.initial}")
+    table.finish()
+    return physical
+
+
+class _Modes(NamedTuple):
+    """What [modes] says: the item that selects the mode, its values' kinds, the e-Manual's
+    names of the modes and the default kind."""
+
+    select: str
+    codes: dict[int, str]
+    names: dict[str, str]
+    default: str
+
+
+def _read_mode_codes(table: _Table) -> dict[int, str]:
+    """[modes.codes]: the select item's value -> kind."""
+    return {code: _mode_kind(table, kind) for code, kind in _int_keys(table).items()}
+
+
+def _read_mode_names(table: _Table) -> dict[str, str]:
+    """[modes.names]: the e-Manual's name of a mode -> kind."""
+    names = {}
+    for name, kind in table.data.items():
+        table.seen.add(name)
+        names[name] = _mode_kind(table, kind)
+    return names
+
+
+def _read_modes(table: _Table, by_name: dict[str, ControlItem]) -> _Modes:
+    select = table.get("select", str)
+    codes = _read_mode_codes(table.table("codes", required=False))
+    names = _read_mode_names(table.table("names", required=False))
+    if select == ANGLE_LIMITS:
+        if codes or not {"CW Angle Limit", "CCW Angle Limit"} <= set(by_name):
+            raise table.fail("select = \"angle_limits\" needs CW/CCW Angle Limit items and no [modes.codes]")
+    elif select not in by_name or not codes:
+        raise table.fail(f"select {select!r} should be an item name (with [modes.codes]) or \"angle_limits\"")
+    default = _mode_kind(table, table.get("default", str))
+    available = set(codes.values()) | set(names.values())
+    if select == ANGLE_LIMITS:
+        available |= {"position", "velocity"}
+    if default not in available:
+        raise table.fail(f"default mode {default!r} is not one of the model's modes")
+    table.finish()
+    return _Modes(select, codes, names, default)
+
+
+def _read_error_bits(table: _Table) -> dict[str, int]:
+    """[hardware_errors.bits]: each error's name -> its bit in Hardware Error Status."""
+    bits = {}
+    for name, mask in table.data.items():
+        table.seen.add(name)
+        if not isinstance(mask, int) or isinstance(mask, bool) or mask <= 0 or mask > 0x80 or mask & (mask - 1):
+            raise table.fail(f"{name!r} should be one bit of a byte (0x01 ~ 0x80), not {mask!r}")
+        bits[name] = mask
+    return bits
+
+
+def _read_hardware_errors(table: _Table, by_name: dict[str, ControlItem]) -> tuple[int, dict[str, int]]:
+    """The Shutdown bits set at the factory, and each hardware error's bit."""
+    shutdown_default = table.get("shutdown_default", int)
+    bits = _read_error_bits(table.table("bits"))
+    if shutdown_default & ~sum(bits.values()):
+        raise table.fail(f"shutdown_default {shutdown_default:#04x} sets bits no error has")
+    shutdown = by_name.get("Shutdown")
+    if shutdown is not None and shutdown.initial is not None and shutdown.initial != shutdown_default:
+        raise table.fail(
+            f"shutdown_default {shutdown_default} differs from Shutdown's initial value {shutdown.initial}"
+        )
+    table.finish()
+    return shutdown_default, bits
+
+
+def _read_features(table: _Table) -> Features:
+    features = Features(**{f.name: table.get(f.name, bool) for f in fields(Features)})
+    table.finish()
+    return features
+
+
+def _read_profile(top: _Table, version: str) -> Profile:
+    """The top-level table, reading each of the tables in it."""
     name = top.get("name", str)
     model_number = top.get("model_number", int)
     protocol = top.get("protocol", int)
     if protocol not in (1, 2):
         raise top.fail(f"protocol should be 1 or 2, not {protocol}")
-    items = _check_items(_read_items(top), where)
+    items = _check_items(_read_items(top), top.where)
     by_name = {item.name: item for item in items}
-
-    bauds = top.table("baud_rates")
-    baud_rates = ReadOnlyDict({code: bps for code, bps in _int_keys(bauds).items()})
-    if not baud_rates or not all(isinstance(bps, int) and not isinstance(bps, bool) and bps > 0
-                                 for bps in baud_rates.values()):
-        raise bauds.fail("should map Baud Rate values to bps (positive integers)")
-
-    pos = top.table("position")
-    resolution = pos.get("resolution", float)
-    position = PositionFacts(
-        resolution=int(resolution) if resolution.is_integer() else resolution,
-        min_tick=pos.get("min_tick", int),
-        max_tick=pos.get("max_tick", int),
-        deg_per_tick=pos.get("deg_per_tick", float),
-        center_tick=pos.get("center_tick", int),
-        range_deg=pos.get("range_deg", float, 360.0),
-    )
-    if not position.min_tick <= position.center_tick <= position.max_tick:
-        raise pos.fail("center_tick should lie between min_tick and max_tick")
-    pos.finish()
-
-    phys = top.table("physical")
-    physical = PhysicalFacts(
-        no_load_speed_rpm=phys.get("no_load_speed_rpm", float),
-        stall_torque_nm=phys.get("stall_torque_nm", float),
-        nominal_voltage_v=phys.get("nominal_voltage_v", float),
-        stall_current_a=phys.get("stall_current_a", float),
-        recommended_voltage_v=phys.get("recommended_voltage_v", float),
-        input_voltage_min_v=phys.get("input_voltage_min_v", float),
-        input_voltage_max_v=phys.get("input_voltage_max_v", float),
-        gear_ratio=phys.get("gear_ratio", float),
-        operating_temperature_min_c=phys.get("operating_temperature_min_c", float),
-        operating_temperature_max_c=phys.get("operating_temperature_max_c", float),
-        temperature_limit_c=phys.get("temperature_limit_c", int),
-        overload_time_s=phys.get("overload_time_s", float),
-        weight_g=phys.get("weight_g", float),
-        standby_current_a=phys.get("standby_current_a", float, None),
-        no_load_current_a=phys.get("no_load_current_a", float, None),
-    )
-    limit = by_name.get("Temperature Limit")
-    if limit is not None and limit.initial != physical.temperature_limit_c:
-        raise phys.fail(f"temperature_limit_c {physical.temperature_limit_c} differs from Temperature Limit's "
-                        f"initial value {limit.initial}")
-    phys.finish()
-
-    modes = top.table("modes")
-    select = modes.get("select", str)
-    codes_table = modes.table("codes", required=False)
-    codes = ReadOnlyDict({code: _mode_kind(codes_table, kind) for code, kind in _int_keys(codes_table).items()})
-    names_table = modes.table("names", required=False)
-    mode_names = ReadOnlyDict()
-    for mode_name, kind in names_table.data.items():
-        names_table.seen.add(mode_name)
-        dict.__setitem__(mode_names, mode_name, _mode_kind(names_table, kind))
-    if select == ANGLE_LIMITS:
-        if codes or not {"CW Angle Limit", "CCW Angle Limit"} <= set(by_name):
-            raise modes.fail("select = \"angle_limits\" needs CW/CCW Angle Limit items and no [modes.codes]")
-    elif select not in by_name or not codes:
-        raise modes.fail(f"select {select!r} should be an item name (with [modes.codes]) or \"angle_limits\"")
-    default_mode = _mode_kind(modes, modes.get("default", str))
-    available = set(codes.values()) | set(mode_names.values())
-    if select == ANGLE_LIMITS:
-        available |= {"position", "velocity"}
-    if default_mode not in available:
-        raise modes.fail(f"default mode {default_mode!r} is not one of the model's modes")
-    codes_table.finish()
-    names_table.finish()
-    modes.finish()
-
-    errors = top.table("hardware_errors")
-    shutdown_default = errors.get("shutdown_default", int)
-    bits_table = errors.table("bits")
-    bits = ReadOnlyDict()
-    for bit_name, mask in bits_table.data.items():
-        bits_table.seen.add(bit_name)
-        if not isinstance(mask, int) or isinstance(mask, bool) or mask <= 0 or mask > 0x80 or mask & (mask - 1):
-            raise bits_table.fail(f"{bit_name!r} should be one bit of a byte (0x01 ~ 0x80), not {mask!r}")
-        dict.__setitem__(bits, bit_name, mask)
-    if shutdown_default & ~sum(bits.values()):
-        raise errors.fail(f"shutdown_default {shutdown_default:#04x} sets bits no error has")
-    shutdown = by_name.get("Shutdown")
-    if shutdown is not None and shutdown.initial is not None and shutdown.initial != shutdown_default:
-        raise errors.fail(
-            f"shutdown_default {shutdown_default} differs from Shutdown's initial value {shutdown.initial}"
-        )
-    bits_table.finish()
-    errors.finish()
-
-    feats = top.table("features")
-    features = Features(**{key: feats.get(key, bool) for key in Features.__dataclass_fields__})
-    feats.finish()
-
+    baud_rates = _read_baud_rates(top.table("baud_rates"))
+    position = _read_position(top.table("position"))
+    physical = _read_physical(top.table("physical"), by_name)
+    modes = _read_modes(top.table("modes"), by_name)
+    shutdown_default, error_bits = _read_hardware_errors(top.table("hardware_errors"), by_name)
+    features = _read_features(top.table("features"))
     model_item = by_name.get("Model Number")
     if model_item is not None and model_item.initial != model_number:
         raise top.fail(f"model_number {model_number} differs from Model Number's initial value {model_item.initial}")
@@ -347,15 +397,15 @@ def _build(data: dict, where: str) -> Profile:
         baud_rates=baud_rates,
         position=position,
         physical=physical,
-        operating_modes=codes,
-        hardware_error_bits=bits,
+        operating_modes=modes.codes,
+        hardware_error_bits=error_bits,
         shutdown_default=shutdown_default,
         features=features,
         sources=top.strings("sources"),
         aliases=top.strings("aliases", ()),
-        mode_select=select,
-        default_mode=default_mode,
-        mode_names=mode_names,
+        mode_select=modes.select,
+        default_mode=modes.default,
+        mode_names=modes.names,
         baud_divisor=top.get("baud_divisor", int, None),
         unsourced=top.strings("unsourced", ()),
     )
@@ -363,6 +413,13 @@ def _build(data: dict, where: str) -> Profile:
         raise top.fail("sources should name at least one source")
     top.finish()
     return profile
+
+
+def _build(data: dict, where: str) -> Profile:
+    version, minor = _read_format_version(data, where)
+    top = _Table(data, where, lenient=minor > _FORMAT_MINOR)  # a newer minor version may add keys
+    top.seen.add("format_version")
+    return _read_profile(top, version)
 
 
 def parse_profile(text: str, source: str = "<string>") -> Profile:

@@ -11,15 +11,15 @@ TCP. Quick start::
 """
 
 from rigbridge.sim.bus import Faults, Reply, VirtualBus
-from rigbridge.sim.clock import Clock, ManualClock, RealClock
+from rigbridge.sim.clock import ManualClock, RealClock, SimClock
 from rigbridge.sim.control_table import Fault
-from rigbridge.sim.rig import Rig, RigFileError, ServoSpec, load_rig
+from rigbridge.sim.rig import RigFileError, ServoSpec, VirtualRig, load_rig
 from rigbridge.sim.servo import Stops, VirtualServo
 from rigbridge.sim.transports.inprocess import publish
 from rigbridge.sim.transports.pty import PtyServer
 from rigbridge.sim.transports.tcp import TcpServer
 
 __all__ = [
-    "Clock", "Fault", "Faults", "ManualClock", "PtyServer", "RealClock", "Reply", "Rig", "RigFileError",
-    "ServoSpec", "Stops", "TcpServer", "VirtualBus", "VirtualServo", "load_rig", "publish",
+    "Fault", "Faults", "ManualClock", "PtyServer", "RealClock", "Reply", "RigFileError", "ServoSpec", "SimClock",
+    "Stops", "TcpServer", "VirtualBus", "VirtualRig", "VirtualServo", "load_rig", "publish",
 ]

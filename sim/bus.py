@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Iterable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable
+from dataclasses import InitVar, dataclass, field
 from typing import NamedTuple
 
 from rigbridge.sim import protocol1 as p1
 from rigbridge.sim import protocol2 as p2
-from rigbridge.sim.clock import Clock, RealClock
-from rigbridge.sim.control_table import ControlTable, Fault
+from rigbridge.sim.clock import RealClock, SimClock
+from rigbridge.sim.control_table import Fault
 from rigbridge.sim.servo import VirtualServo
 
 BROADCAST = 0xFE
@@ -37,12 +37,18 @@ class Faults:
     vanished: bool = False  # the servo hears nothing and says nothing until it returns
     noise: bytes = b""  # sent on the line before each reply
     error_bits: int = 0  # OR-ed into every status packet's error byte
+    # Called when ``vanished`` changes: a vanishing servo leaves its bus's roster.
+    on_vanished: InitVar[Callable[[], None] | None] = None
 
-    changes = 0  # class-wide count of assignments: a vanishing servo leaves the bus's roster
+    def __post_init__(self, on_vanished: Callable[[], None] | None) -> None:
+        self._on_vanished = on_vanished
 
     def __setattr__(self, name: str, value: object) -> None:
-        Faults.changes += 1
         super().__setattr__(name, value)
+        if name == "vanished":
+            told = self.__dict__.get("_on_vanished")  # not there yet while __init__ runs
+            if told is not None:
+                told()
 
 
 class Reply(NamedTuple):
@@ -63,20 +69,42 @@ class Exchange:
     replies: list[Reply] = field(default_factory=list)
 
 
-_FEATURE_OF = {Ins2.SYNC_READ: "sync_read", Ins2.FAST_SYNC_READ: "fast_sync_read",
-               Ins2.BULK_READ: "bulk_read", Ins2.FAST_BULK_READ: "fast_bulk_read"}
+_FEATURE_OF: dict[int, str] = {Ins2.SYNC_READ: "sync_read", Ins2.FAST_SYNC_READ: "fast_sync_read",
+                               Ins2.BULK_READ: "bulk_read", Ins2.FAST_BULK_READ: "fast_bulk_read"}
+
+# Protocol 1.0 has error bits where 2.0 has error numbers; any other refusal is a Range error.
+_ERROR_BIT1 = {Fault.NONE: 0, Fault.INSTRUCTION: int(p1.ErrorBit.INSTRUCTION), Fault.CRC: int(p1.ErrorBit.CHECKSUM)}
+_RANGE1, _ANGLE_LIMIT1 = int(p1.ErrorBit.RANGE), int(p1.ErrorBit.ANGLE_LIMIT)
 
 
 def _supports(servo: VirtualServo, code: int) -> bool:
     return bool(getattr(servo.profile.features, _FEATURE_OF[code]))
 
 
+def _first_with_id(servos: list[VirtualServo], servo_id: int) -> VirtualServo | None:
+    return next((s for s in servos if s.id == servo_id), None)
+
+
+def _read_answer(result: bytes | Fault) -> tuple[Fault, bytes]:
+    """A read's fault and data: a refused read answers with its error and no data (a padded
+    answer could overflow Length)."""
+    return (result, b"") if isinstance(result, Fault) else (Fault.NONE, result)
+
+
+def _writes_goal_position(servo: VirtualServo, code: int, params: bytes) -> bool:
+    """Is this a Protocol 1.0 (Reg) Write that starts at Goal Position?"""
+    if code not in (Ins1.WRITE, Ins1.REG_WRITE) or not params:
+        return False
+    item = servo.profile.item_at(params[0])
+    return item is not None and item.name == "Goal Position"
+
+
 class _Roster:
     """The servos on the wire for one protocol at one baud rate, and lookups derived from them.
 
     The bus keeps it while the same servos are on the bus, no ID or Baud Rate changed in any
-    control table and no Faults changed (a servo may have vanished): rebuilding it for every
-    packet was a sizeable part of a sync cycle."""
+    control table and no servo vanished or came back (the bus's version counts these):
+    rebuilding it for every packet was a sizeable part of a sync cycle."""
 
     def __init__(self, on_wire: list[VirtualServo]):
         self.on_wire = on_wire
@@ -93,11 +121,11 @@ class _Roster:
 
 
 class VirtualBus:
-    def __init__(self, servos: Iterable[VirtualServo] = (), clock: Clock | None = None, *,
+    def __init__(self, servos: Iterable[VirtualServo] = (), clock: SimClock | None = None, *,
                  wire_timing: bool = False, record: bool = False):
         self.clock = clock or RealClock()
         self.servos: list[VirtualServo] = []
-        self.faults: dict[int, Faults] = {}
+        self.faults: dict[VirtualServo, Faults] = {}
         self.wire_timing = wire_timing
         self.record = record
         self.log: list[Exchange] = []
@@ -105,7 +133,10 @@ class VirtualBus:
         self._decoders = {1: p1.Decoder(), 2: p2.Decoder()}
         self._lock = threading.Lock()
         self._last_bytes = 0.0
-        self._rosters: dict[tuple[int, int | None], tuple[tuple, _Roster | None]] = {}
+        # Moves whenever who hears what may have changed: a servo added, an ID or Baud Rate
+        # written, a servo vanished or back. Cached rosters are kept with the version they saw.
+        self._version = 0
+        self._rosters: dict[tuple[int, int | None], tuple[int, _Roster | None]] = {}
         for servo in servos:
             self.add(servo)
 
@@ -113,8 +144,14 @@ class VirtualBus:
         if servo.clock is not self.clock:
             servo.clock = self.clock
         self.servos.append(servo)
-        self.faults.setdefault(id(servo), Faults())
+        if servo not in self.faults:
+            self.faults[servo] = Faults(on_vanished=self._roster_changed)
+            servo.table.identity_watchers.append(self._roster_changed)
+        self._roster_changed()
         return servo
+
+    def _roster_changed(self) -> None:
+        self._version += 1
 
     def servo(self, servo_id: int, protocol: int | None = None) -> VirtualServo:
         for s in self.servos:
@@ -123,7 +160,7 @@ class VirtualBus:
         raise KeyError(f"no virtual servo with id {servo_id} on this bus")
 
     def faults_of(self, servo_id: int) -> Faults:
-        return self.faults[id(self.servo(servo_id))]
+        return self.faults[self.servo(servo_id)]
 
     # ---- the engine ----------------------------------------------------------------------
 
@@ -148,7 +185,7 @@ class VirtualBus:
                         if protocol == 2:
                             replies += self._dispatch2(packet, roster, baud_bps)
                         else:
-                            replies += self._dispatch1(packet, roster.on_wire, baud_bps)
+                            replies += self._dispatch1(packet, roster, baud_bps)
             if exchange is not None:
                 exchange.replies = replies
                 self.log.append(exchange)
@@ -156,17 +193,17 @@ class VirtualBus:
 
     def _roster(self, protocol: int, baud_bps: int | None) -> _Roster | None:
         """Who hears this protocol at this rate (None: nobody on the bus speaks it)."""
-        key = (tuple(self.servos), ControlTable.identity_changes, Faults.changes)
+        version = self._version
         cached = self._rosters.get((protocol, baud_bps))
-        if cached is not None and cached[0] == key:
+        if cached is not None and cached[0] == version:
             return cached[1]
         speakers = [s for s in self.servos if s.profile.protocol == protocol]
         roster = None
         if speakers:
-            roster = _Roster([s for s in speakers if s.hears(baud_bps) and not self.faults[id(s)].vanished])
+            roster = _Roster([s for s in speakers if s.hears(baud_bps) and not self.faults[s].vanished])
         if len(self._rosters) > 16:
             self._rosters.clear()  # a client trying many rates: keep only recent ones
-        self._rosters[(protocol, baud_bps)] = (key, roster)
+        self._rosters[(protocol, baud_bps)] = (version, roster)
         return roster
 
     def _send(self, servo: VirtualServo, status: bytes, baud_bps: int | None,
@@ -174,7 +211,7 @@ class VirtualBus:
         """The reply a status becomes, after the servo's faults, and when its last byte is out.
 
         Its delay: Return Delay Time, then the bytes' wire time, if emulated."""
-        faults = self.faults[id(servo)]
+        faults = self.faults[servo]
         if faults.drop_replies:
             faults.drop_replies -= 1
             return [], after_s
@@ -194,7 +231,7 @@ class VirtualBus:
     # ---- Protocol 2.0 --------------------------------------------------------------------
 
     def _error2(self, servo: VirtualServo, fault: Fault = Fault.NONE) -> int:
-        error = int(fault) | self.faults[id(servo)].error_bits
+        error = int(fault) | self.faults[servo].error_bits
         if servo.hardware_error:
             error |= p2.ALERT  # e-Manual: the Alert bit while Hardware Error Status is not 0
         return error
@@ -202,7 +239,7 @@ class VirtualBus:
     def _dispatch2(self, packet, roster: _Roster, baud_bps: int | None) -> list[Reply]:
         servos = roster.on_wire
         if isinstance(packet, p2.DecodeFault):
-            target = next((s for s in servos if s.id == packet.id), None)
+            target = _first_with_id(servos, packet.id)
             if target is None or packet.kind != "crc":
                 return []
             target.heard()
@@ -232,8 +269,7 @@ class VirtualBus:
         if code == Ins2.READ:
             if len(params) != 4:
                 return Fault.DATA_LENGTH, b""
-            result = servo.read(p2.u16(params, 0), p2.u16(params, 2))
-            return (result, b"") if isinstance(result, Fault) else (Fault.NONE, result)
+            return _read_answer(servo.read(p2.u16(params, 0), p2.u16(params, 2)))
         if code in (Ins2.WRITE, Ins2.REG_WRITE):
             if len(params) < 3:
                 return Fault.DATA_LENGTH, b""
@@ -299,10 +335,7 @@ class VirtualBus:
             if servo is None:
                 continue  # a missing servo: its slot stays silent
             servo.heard()
-            result = servo.read(address, length)
-            # A refused read answers with its error and no data (a padded answer could overflow Length).
-            fault, data = (result, b"") if isinstance(result, Fault) else (Fault.NONE, result)
-            answers.append((servo, fault, data))
+            answers.append((servo, *_read_answer(servo.read(address, length))))
         if code in (Ins2.FAST_SYNC_READ, Ins2.FAST_BULK_READ):
             if not answers:
                 return []
@@ -340,54 +373,66 @@ class VirtualBus:
     # ---- Protocol 1.0 --------------------------------------------------------------------
 
     def _error1(self, servo: VirtualServo, fault: Fault = Fault.NONE, goal: bool = False) -> int:
-        E = p1.ErrorBit
-        bits = {Fault.NONE: 0, Fault.INSTRUCTION: E.INSTRUCTION, Fault.CRC: E.CHECKSUM,
-                Fault.DATA_LIMIT: E.ANGLE_LIMIT if goal else E.RANGE}.get(fault, E.RANGE)
-        return int(bits) | servo.hardware_error | self.faults[id(servo)].error_bits
+        """The status's error byte; ``goal``: the request wrote Goal Position."""
+        if fault is Fault.DATA_LIMIT and goal:
+            bits = _ANGLE_LIMIT1  # Goal Position's limits are the angle limits
+        else:
+            bits = _ERROR_BIT1.get(fault, _RANGE1)
+        return bits | servo.hardware_error | self.faults[servo].error_bits
 
-    def _dispatch1(self, packet, servos: list[VirtualServo], baud_bps: int | None) -> list[Reply]:
+    def _dispatch1(self, packet, roster: _Roster, baud_bps: int | None) -> list[Reply]:
+        servos = roster.on_wire
         if isinstance(packet, p1.DecodeFault):
-            target = next((s for s in servos if s.id == packet.id), None)
+            target = _first_with_id(servos, packet.id)
             if target is None or packet.kind != "checksum":
                 return []
             status = p1.encode_status(target.id, self._error1(target, Fault.CRC), b"")
             return self._send(target, status, baud_bps)[0]
         pid, code, params = packet.id, packet.instruction, packet.params
         if code == Ins1.SYNC_WRITE:
-            if len(params) >= 2:
-                address, length = params[0], params[1]
-                step = 1 + length
-                for k in range(2, len(params) - step + 1, step):
-                    servo = next((s for s in servos if s.id == params[k]), None)
-                    if servo is not None:
-                        servo.write(address, params[k + 1:k + step])
+            self._sync_write1(params, servos)
             return []
         targets = servos if pid == BROADCAST else [s for s in servos if s.id == pid]
         replies: list[Reply] = []
-        resets: list[VirtualServo] = []
         for servo in targets:
             servo.heard()
-            data, fault, goal = b"", Fault.NONE, False
-            if code == Ins1.READ and len(params) == 2:
-                result = servo.read(params[0], params[1])
-                fault, data = (result, b"") if isinstance(result, Fault) else (Fault.NONE, result)
-            elif code in (Ins1.WRITE, Ins1.REG_WRITE) and len(params) >= 2:
-                item = servo.profile.item_at(params[0])
-                goal = item is not None and item.name == "Goal Position"
-                fault = (servo.write if code == Ins1.WRITE else servo.reg_write)(params[0], params[1:])
-            elif code == Ins1.ACTION:
-                fault = servo.action()
-            elif code == Ins1.RESET:
-                resets.append(servo)  # after its status, as Protocol 2.0 does
-            elif code != Ins1.PING:
-                fault = Fault.INSTRUCTION
-            if pid == BROADCAST:
-                continue
-            level = servo.status_return_level
-            if code != Ins1.PING and (level == 0 or (level == 1 and code != Ins1.READ)):
-                continue
-            status = p1.encode_status(servo.id, self._error1(servo, fault, goal), data)
-            replies += self._send(servo, status, baud_bps)[0]
-        for servo in resets:
-            servo.factory_reset(0xFF)
+            fault, data = self._single1(servo, code, params)
+            if pid != BROADCAST:
+                replies += self._reply1(servo, code, params, fault, data, baud_bps)
+        if code == Ins1.RESET:
+            for servo in targets:  # after their status, as Protocol 2.0 does
+                servo.factory_reset(0xFF)
         return replies
+
+    def _single1(self, servo: VirtualServo, code: int, params: bytes) -> tuple[Fault, bytes]:
+        if code == Ins1.READ and len(params) == 2:
+            return _read_answer(servo.read(params[0], params[1]))
+        if code in (Ins1.WRITE, Ins1.REG_WRITE) and len(params) >= 2:
+            write = servo.write if code == Ins1.WRITE else servo.reg_write
+            return write(params[0], params[1:]), b""
+        if code == Ins1.ACTION:
+            return servo.action(), b""
+        if code in (Ins1.PING, Ins1.RESET):
+            return Fault.NONE, b""  # Reset happens once the status is out
+        return Fault.INSTRUCTION, b""
+
+    def _reply1(self, servo: VirtualServo, code: int, params: bytes, fault: Fault, data: bytes,
+                baud_bps: int | None) -> list[Reply]:
+        """Ping is answered whatever the Status Return Level; at 1 only Read is too."""
+        level = servo.status_return_level
+        if code != Ins1.PING and (level == 0 or (level == 1 and code != Ins1.READ)):
+            return []
+        goal = fault is Fault.DATA_LIMIT and _writes_goal_position(servo, code, params)
+        status = p1.encode_status(servo.id, self._error1(servo, fault, goal), data)
+        return self._send(servo, status, baud_bps)[0]
+
+    def _sync_write1(self, params: bytes, servos: list[VirtualServo]) -> None:
+        if len(params) < 2:
+            return
+        address, length = params[0], params[1]
+        step = 1 + length
+        for k in range(2, len(params) - step + 1, step):
+            servo = _first_with_id(servos, params[k])
+            if servo is not None:
+                servo.write(address, params[k + 1:k + step])
+

@@ -10,14 +10,16 @@ import threading
 import time
 
 
-class Clock:
-    """Seconds since some fixed origin. ``now_s`` must never go backwards."""
+class SimClock:
+    """Seconds since some fixed origin. ``now_s`` must never go backwards.
+
+    Not ``rigbridge.rig.Clock`` (the play loop's, which also sleeps): this one is the servos'."""
 
     def now_s(self) -> float:
         raise NotImplementedError
 
 
-class RealClock(Clock):
+class RealClock(SimClock):
     def __init__(self) -> None:
         self._origin = time.monotonic()
 
@@ -25,7 +27,7 @@ class RealClock(Clock):
         return time.monotonic() - self._origin
 
 
-class ManualClock(Clock):
+class ManualClock(SimClock):
     """Stands still until ``advance`` is called: motion happens only when the test says."""
 
     def __init__(self, start_s: float = 0.0) -> None:

@@ -7,16 +7,26 @@ what a write means.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from enum import IntEnum
 from typing import NamedTuple
 
-from rigbridge.firmware_profiles import ControlItem, Profile
+from rigbridge.firmware_profiles import ControlItem, ModeRange, Profile
 from rigbridge.sim.protocol2 import StatusError
 
-# Why a request is refused: the status errors of Protocol 2.0 (e-Manual, "Status Packet",
-# Error field), plus NONE. The bus maps them to Protocol 1.0's error bits for 1.0 servos.
-Fault = IntEnum("Fault", [("NONE", 0), *((e.name, e.value) for e in StatusError)])
+
+class Fault(IntEnum):
+    """Why a request is refused: the status errors of Protocol 2.0 (e-Manual, "Status Packet",
+    Error field), plus NONE. The bus maps them to Protocol 1.0's error bits for 1.0 servos."""
+
+    NONE = 0
+    RESULT_FAIL = StatusError.RESULT_FAIL.value
+    INSTRUCTION = StatusError.INSTRUCTION.value
+    CRC = StatusError.CRC.value
+    DATA_RANGE = StatusError.DATA_RANGE.value
+    DATA_LENGTH = StatusError.DATA_LENGTH.value
+    DATA_LIMIT = StatusError.DATA_LIMIT.value
+    ACCESS = StatusError.ACCESS.value
 
 
 class ItemWrite(NamedTuple):
@@ -28,25 +38,25 @@ class ItemWrite(NamedTuple):
 
 
 class ControlTable:
-    # Class-wide count of changes to any table's ID or Baud Rate: a bus keeps who is on its
-    # wire until this moves (see VirtualBus._roster).
-    identity_changes = 0
     _IDENTITY = frozenset(("ID", "Baud Rate"))
 
     def __init__(self, profile: Profile):
         self.profile = profile
+        # Called when ID or Baud Rate changes: a bus keeps who is on its wire until then
+        # (see VirtualBus._roster).
+        self.identity_watchers: list[Callable[[], None]] = []
         self.data = bytearray(profile.table_size)
         self._named = {item.name: item for item in profile.items}
         # name -> decoded value, kept in step with the bytes by put and restore; the servo's hot
         # paths read it directly (read-only), a dict lookup instead of a decode.
         self.decoded: dict[str, int] = {}
-        self._ranges: dict = {}  # (address, mode) -> the item's range there
+        self._ranges: dict[tuple[int, str | None], ModeRange] = {}  # (address, mode) -> the item's range there
         self._layouts: dict[tuple[int, int], tuple[tuple[ControlItem, ...], Fault]] = {}  # see _layout
         # name -> signed, for items whose bytes int.from_bytes / int.to_bytes read and write as
         # decode / encode do; the rest (sign-magnitude) go through the item's own methods.
         self._plain = {item.name: item.encoding == "twos_complement" for item in profile.items
                        if item.encoding in ("unsigned", "twos_complement")}
-        self._owner = [None] * profile.table_size  # address -> item covering that byte
+        self._owner: list[ControlItem | None] = [None] * profile.table_size  # address -> item covering that byte
         for item in profile.items:
             for offset in range(item.size):
                 self._owner[item.address + offset] = item
@@ -68,11 +78,11 @@ class ControlTable:
         return name in self._named
 
     def get(self, name_or_item: str | ControlItem) -> int:
-        return self.decoded[name_or_item if name_or_item.__class__ is str else name_or_item.name]
+        return self.decoded[name_or_item if isinstance(name_or_item, str) else name_or_item.name]
 
     def put(self, name_or_item: str | ControlItem, value: int) -> None:
         """Store a value without any check: for the servo's own updates of its state."""
-        item = self._named[name_or_item] if name_or_item.__class__ is str else name_or_item
+        item = self._named[name_or_item] if isinstance(name_or_item, str) else name_or_item
         value, name = int(value), item.name
         signed = self._plain.get(name)
         try:
@@ -85,18 +95,22 @@ class ControlTable:
             raise
         self.data[item.address:item.address + item.size] = raw
         self.decoded[name] = value  # decode(encode(v)) == v for every v that fits
-        if item.name in self._IDENTITY:
-            ControlTable.identity_changes += 1
+        if name in self._IDENTITY:
+            self._identity_changed()
 
     def restore(self, address: int, data: bytes) -> None:
         """Put raw bytes back (EEPROM across a reboot)."""
         self.data[address:address + len(data)] = data
-        ControlTable.identity_changes += 1
+        self._identity_changed()  # the bytes may hold a new ID or Baud Rate
         end = address + len(data)
         for item in self.profile.items:
             if item.address < end and item.address + item.size > address:
                 raw = int.from_bytes(self.data[item.address:item.address + item.size], "little")
                 self.decoded[item.name] = item.decode(raw)
+
+    def _identity_changed(self) -> None:
+        for watcher in self.identity_watchers:
+            watcher()
 
     def read_bytes(self, address: int, length: int) -> bytes | Fault:
         if length < 0 or address < 0 or address + length > len(self.data):
@@ -137,20 +151,18 @@ class ControlTable:
         if address < 0 or end > len(self.data) or not length:
             return (), Fault.ACCESS if length else Fault.DATA_LENGTH
         items: list[ControlItem] = []
-        at, fault = address, Fault.NONE
+        at = address
         while at < end:
             item = self._owner[at]
             if item is None:
-                fault = Fault.ACCESS  # an address no item lives at
-            elif item.address != at or item.address + item.size > end:
-                fault = Fault.DATA_LENGTH  # part of an item
-            elif not item.writable:
-                fault = Fault.ACCESS
-            if fault is not Fault.NONE:
-                break
+                return tuple(items), Fault.ACCESS  # an address no item lives at
+            if item.address != at or item.address + item.size > end:
+                return tuple(items), Fault.DATA_LENGTH  # part of an item
+            if not item.writable:
+                return tuple(items), Fault.ACCESS
             items.append(item)
             at += item.size
-        return tuple(items), fault
+        return tuple(items), Fault.NONE
 
     def range_fault(self, write: ItemWrite, mode: str | None = None) -> Fault:
         """DATA_RANGE outside the item's fixed range, DATA_LIMIT outside a range that another
@@ -162,11 +174,12 @@ class ControlTable:
             spec = self._ranges[key] = item.range_for(mode)
         if (spec.minimum is not None and value < spec.minimum) or (spec.maximum is not None and value > spec.maximum):
             return Fault.DATA_RANGE
+        limits = self.decoded  # the limit items' values, without a call each (a Sync Write checks every goal)
         if spec.min_item is not None:
-            bound = self.get(spec.min_item)
+            bound = limits[spec.min_item]
             if value < (-bound if spec.min_negated else bound):
                 return Fault.DATA_LIMIT
-        if spec.max_item is not None and value > self.get(spec.max_item):
+        if spec.max_item is not None and value > limits[spec.max_item]:
             return Fault.DATA_LIMIT
         return Fault.NONE
 

@@ -156,7 +156,7 @@ _CRC_PAIRS = _make_pair_table(_CRC_TABLE)
 _WORDS = {n: struct.Struct(f">{n}H").unpack_from for n in range(1, 64)}  # big-endian pairs, by count
 
 
-def crc16_bytewise(data: bytes, crc: int = 0) -> int:
+def crc16_bytewise(data: bytes | bytearray, crc: int = 0) -> int:
     """The e-Manual's byte-at-a-time CRC (the reference ``crc16`` is checked against)."""
     table = _CRC_TABLE
     for byte in data:
@@ -164,7 +164,7 @@ def crc16_bytewise(data: bytes, crc: int = 0) -> int:
     return crc
 
 
-def crc16(data: bytes, crc: int = 0) -> int:
+def crc16(data: bytes | bytearray, crc: int = 0) -> int:
     """CRC-16, polynomial 0x8005, MSB first, no final XOR; ``crc`` continues a running value.
 
     Two bytes per step (``_CRC_PAIRS``), the pairs unpacked in one call: a status or sync
@@ -179,7 +179,7 @@ def crc16(data: bytes, crc: int = 0) -> int:
     return crc
 
 
-def u16(b: bytes, i: int) -> int:
+def u16(b: bytes | bytearray, i: int) -> int:
     """The little-endian 16-bit value at ``b[i]``, ``b[i + 1]``."""
     return b[i] | (b[i + 1] << 8)
 

@@ -16,18 +16,18 @@ Format in docs/rig-format.md. A rig file is TOML::
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
 
 from rigbridge.firmware_profiles import UnknownModelError, load_profile
 from rigbridge.sim.bus import Faults, VirtualBus
-from rigbridge.sim.clock import Clock
+from rigbridge.sim.clock import SimClock
 from rigbridge.sim.servo import Stops, VirtualServo
 
 if sys.version_info >= (3, 11):
     import tomllib
-else:  # pragma: no cover
+else:  # pragma: no cover (Python 3.10)
     import tomli as tomllib
 
 FORMAT_MAJOR = 1
@@ -51,13 +51,16 @@ class ServoSpec:
 
 
 @dataclass(frozen=True)
-class Rig:
+class VirtualRig:
+    """A rig file's servos, ready to be built into a bus (not ``rigbridge.rig.Rig``, which drives one)."""
+
     name: str
     servos: tuple[ServoSpec, ...]
     wire_timing: bool = False
     description: str = ""
 
-    def build(self, clock: Clock | None = None, *, wire_timing: bool | None = None, record: bool = False) -> VirtualBus:
+    def build(self, clock: SimClock | None = None, *, wire_timing: bool | None = None,
+              record: bool = False) -> VirtualBus:
         """A new virtual bus with this rig's servos, each as the file describes it."""
         bus = VirtualBus(clock=clock, wire_timing=self.wire_timing if wire_timing is None else wire_timing,
                          record=record)
@@ -68,15 +71,15 @@ class Rig:
                                  external_load=spec.external_load)
             bus.add(servo)
             for key, value in spec.faults.items():
-                setattr(bus.faults[id(servo)], key, bytes.fromhex(value) if key == "noise" else value)
+                setattr(bus.faults[servo], key, bytes.fromhex(value) if key == "noise" else value)
         return bus
 
 
 def bundled_path(name: str) -> Path:
-    return Path(str(resources.files("rigbridge.sim").joinpath("rigs", f"{name}.toml")))
+    return Path(str(resources.files("rigbridge.sim") / "rigs" / f"{name}.toml"))
 
 
-def load_rig(name_or_path: str | Path) -> Rig:
+def load_rig(name_or_path: str | Path) -> VirtualRig:
     """A rig by bundled name (``knee``, ``arm``) or path."""
     path = Path(name_or_path)
     if not path.exists() and str(name_or_path) in BUNDLED:
@@ -90,7 +93,7 @@ def load_rig(name_or_path: str | Path) -> Rig:
     return _parse(path, data)
 
 
-def _parse(path: Path, data: dict) -> Rig:
+def _parse(path: Path, data: dict) -> VirtualRig:
     def fail(message: str) -> RigFileError:
         return RigFileError(f"{path}: {message}")
 
@@ -103,7 +106,7 @@ def _parse(path: Path, data: dict) -> Rig:
     default_baud = int(bus.get("baud", 57600))
     servos = []
     seen: set[tuple[int, int]] = set()
-    known_faults = set(Faults.__dataclass_fields__)
+    known_faults = {f.name for f in fields(Faults)}
     for index, entry in enumerate(data.get("servo", [])):
         where = f"servo #{index + 1}"
         for key in ("model", "id"):
@@ -134,5 +137,5 @@ def _parse(path: Path, data: dict) -> Rig:
                                 float(entry.get("external_load", 0.0)), faults))
     if not servos:
         raise fail("has no [[servo]]")
-    return Rig(data.get("name", path.stem), tuple(servos), bool(bus.get("wire_timing", False)),
-               data.get("description", ""))
+    return VirtualRig(data.get("name", path.stem), tuple(servos), bool(bus.get("wire_timing", False)),
+                      data.get("description", ""))

@@ -16,6 +16,8 @@ from rigbridge.firmware_profiles import UnknownModelError, load_profile
 from rigbridge.sim.bus import VirtualBus
 from rigbridge.sim.rig import RigFileError, load_rig
 from rigbridge.sim.servo import VirtualServo
+from rigbridge.sim.transports.pty import PtyServer
+from rigbridge.sim.transports.tcp import TcpServer
 
 
 def _bad_input(message: str) -> SystemExit:
@@ -68,15 +70,12 @@ def serve(args: argparse.Namespace) -> int:
         print(f"rigbridge: error: {e}", file=sys.stderr)
         return 2
     address = tcp_address(args.tcp) if args.tcp else None
+    server: TcpServer | PtyServer
     try:
         if address:
-            from rigbridge.sim.transports.tcp import TcpServer
-
             server = TcpServer(bus, *address)
             where = f"{server.host}:{server.port}"
         else:
-            from rigbridge.sim.transports.pty import PtyServer
-
             server = PtyServer(bus)
             where = server.path
     except OSError as e:

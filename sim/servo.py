@@ -17,7 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from rigbridge.firmware_profiles import ControlItem, Profile
-from rigbridge.sim.clock import Clock
+from rigbridge.sim.clock import SimClock
 from rigbridge.sim.control_table import ControlTable, Fault, ItemWrite
 from rigbridge.sim.motion_profile import Move, ProfileType, plan_time_based, plan_velocity_based
 
@@ -50,7 +50,7 @@ class Stops:
 class VirtualServo:
     """A servo on a virtual bus. The bus hands it decoded requests; tests touch its world."""
 
-    def __init__(self, profile: Profile, servo_id: int, clock: Clock, *, baud_bps: int | None = None,
+    def __init__(self, profile: Profile, servo_id: int, clock: SimClock, *, baud_bps: int | None = None,
                  position_ticks: float | None = None, stops: Stops | None = None,
                  external_load: float = 0.0):
         self.profile = profile
@@ -430,7 +430,7 @@ class VirtualServo:
             # A new goal restarts the profile from the horn, at the stop: the motor still pushes.
             stalled = self._drive_to(target) or self._pressing(self._move.goal)
             if stalled and self._stall_since is None:
-                self._stall_since = self._reached_stop_at(previous, now)
+                self._stall_since = self._reached_stop_at(self._move, previous, now)
         elif torque_on and self._mode() in ("velocity", "pwm", "current") and not self._watchdog_tripped():
             velocity = self._free_running_speed()
             stalled = self._drive_to(self._servo_position() + velocity * dt)
@@ -449,11 +449,11 @@ class VirtualServo:
             self._protections(slow_dt, stalled)
             self._watchdog()
 
-    def _reached_stop_at(self, start: float, end: float) -> float:
+    def _reached_stop_at(self, move: Move, start: float, end: float) -> float:
         """When, between two updates, the planned move first pushed past a stop (bisection):
         overload time counts from there, however coarsely time is stepped."""
         def beyond(t: float) -> bool:
-            wanted = self._to_theta(self._move.at(t)[0])
+            wanted = self._to_theta(move.at(t)[0])
             return wanted < self.stops.low - 0.5 or wanted > self.stops.high + 0.5
 
         if beyond(start):
@@ -581,6 +581,7 @@ class VirtualServo:
 
     def _present_velocity_counts(self) -> int:
         item = self._velocity_item
+        assert item is not None  # published only for a model that has the item
         if item.name == "Present Speed" and self._mode() == "velocity":
             # AX/XL-320 wheel mode: Present Speed is a share of output (0.1 % per unit), like Moving Speed
             no_load = self.profile.physical.no_load_speed_rpm * self.resolution / 60.0

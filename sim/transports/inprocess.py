@@ -10,11 +10,15 @@ from __future__ import annotations
 import itertools
 import threading
 import time
+from typing import TYPE_CHECKING
 from urllib.parse import urlsplit
 
 import serial
 
 from rigbridge.sim.bus import VirtualBus
+
+if TYPE_CHECKING:
+    from _typeshed import ReadableBuffer
 
 SCHEME = "dxlsim"
 # Published buses stay reachable until unpublished: `publish(load_rig("knee").build())` must
@@ -47,12 +51,13 @@ class Serial(serial.SerialBase):
     """What ``serial.serial_for_url("dxlsim://NAME")`` returns: a port wired to the bus."""
 
     def open(self) -> None:
-        if self._port is None:
+        url = self.port
+        if url is None:
             raise serial.SerialException("a dxlsim port needs a URL: dxlsim://NAME")
-        name = urlsplit(self._port).netloc or urlsplit(self._port).path.lstrip("/")
+        name = urlsplit(url).netloc or urlsplit(url).path.lstrip("/")
         bus = _buses.get(name)
         if bus is None:
-            raise serial.SerialException(f"no virtual bus is published as {self._port!r}")
+            raise serial.SerialException(f"no virtual bus is published as {url!r}")
         self._bus = bus
         self._pending: list[tuple[float, bytes]] = []  # (monotonic time readable, bytes)
         self._buffer = bytearray()
@@ -83,7 +88,8 @@ class Serial(serial.SerialBase):
     def read(self, size: int = 1) -> bytes:
         if not self.is_open:
             raise serial.PortNotOpenError()
-        deadline = None if self._timeout is None else time.monotonic() + self._timeout
+        timeout = self.timeout
+        deadline = None if timeout is None else time.monotonic() + timeout
         while True:
             with self._guard:
                 self._release()
@@ -93,16 +99,16 @@ class Serial(serial.SerialBase):
                     return out
             time.sleep(0.0002)
 
-    def write(self, data: bytes) -> int:
+    def write(self, data: ReadableBuffer) -> int:
         if not self.is_open:
             raise serial.PortNotOpenError()
-        data = bytes(data)
-        byte_s = 10 / self._baudrate if self._bus.wire_timing else 0.0
+        payload, baud_bps = bytes(data), self.baudrate
+        byte_s = 10 / baud_bps if self._bus.wire_timing else 0.0
         # These bytes go out once the client's earlier bytes are through (a Sync Write, which
         # nobody answers, still takes its wire time). Replies are waited for by the client.
-        sent = max(time.monotonic(), self._line_free_s) + len(data) * byte_s
+        sent = max(time.monotonic(), self._line_free_s) + len(payload) * byte_s
         self._line_free_s = sent
-        replies = self._bus.handle(data, self._baudrate)
+        replies = self._bus.handle(payload, baud_bps)
         with self._guard:
             for reply in replies:
                 start = sent + reply.delay_s
@@ -111,7 +117,7 @@ class Serial(serial.SerialBase):
                 else:
                     self._pending.append((start, reply.data))
             self._pending.sort(key=lambda p: p[0])
-        return len(data)
+        return len(payload)
 
     def reset_input_buffer(self) -> None:
         """Drop what has arrived; bytes still on their way (a late reply) arrive later, as on a cable."""

@@ -5,7 +5,9 @@ from __future__ import annotations
 import copy
 import pickle
 import re
+from dataclasses import replace
 from pathlib import Path
+from types import MappingProxyType
 
 import pytest
 
@@ -169,10 +171,15 @@ def test_facts_a_simulator_needs():
 
 
 def test_tables_are_read_only():
-    with pytest.raises(TypeError, match="read-only"):
-        load_profile("XL430-W250-T").baud_rates[8] = 1
+    profile = load_profile("XL430-W250-T")
     with pytest.raises(TypeError):
-        load_profile("XL430-W250-T").hardware_error_bits.update({"x": 2})
+        profile.baud_rates[8] = 1
+    with pytest.raises(AttributeError):
+        profile.hardware_error_bits.update({"x": 2})
+    built = {1: 57600}
+    changed = replace(profile, baud_rates=built)
+    built[2] = 115200  # the caller's dict is copied: the profile does not change with it
+    assert changed.baud_rates == {1: 57600} and isinstance(changed.baud_rates, MappingProxyType)
 
 
 def test_profiles_copy_and_pickle():

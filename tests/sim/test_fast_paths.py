@@ -186,6 +186,19 @@ def test_a_new_baud_rate_is_heard_by_the_next_packet():
     assert answered(bus, sync_read([1, 2]), baud=57600) == [2]
 
 
+def test_a_roster_is_kept_until_its_own_bus_changes():
+    bus, _ = x_bus(2)
+    other, _ = x_bus(2)
+    kept = other._roster(2, 1_000_000)
+    bus.faults_of(1).vanished = True
+    bus.servo(2).table.put("ID", 9)
+    assert other._roster(2, 1_000_000) is kept  # another bus's servos and faults are not its own
+    other.faults_of(2).drop_replies = 1
+    assert other._roster(2, 1_000_000) is kept  # a fault that leaves the servo on the wire
+    other.faults_of(2).vanished = True
+    assert other._roster(2, 1_000_000) is not kept
+
+
 def test_a_servo_added_later_is_on_the_wire():
     bus, clock = x_bus(1)
     assert answered(bus, sync_read([1, 2])) == [1]

@@ -431,3 +431,9 @@ def test_status_error_numbers_match_the_reference_table():
         assert p2.StatusError(int(value, 16)).name == norm(name.removesuffix(" Error")), name
     assert rows[-1][1] == "Alert" and p2.ALERT == 0x80
     assert len(p2.StatusError) == 7
+
+
+def test_the_sims_faults_are_the_status_errors_and_none():
+    from rigbridge.sim.control_table import Fault
+
+    assert [(f.name, f.value) for f in Fault] == [("NONE", 0), *((e.name, e.value) for e in p2.StatusError)]
