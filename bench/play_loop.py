@@ -142,7 +142,8 @@ def chain_files(directory: Path, baud: int) -> tuple[Path, Path, Path]:
                        deg_per_tick=profile.position.deg_per_tick, range_ticks=(1024.0, 3072.0), direction=1,
                        reference_value=0.0, reference_ticks=2048.0, ratio=1.0) for i in range(1, CHAIN + 1)]
     calibration_path = directory / f"chain{CHAIN}_calibration.xml"
-    save_calibration(Calibration(body=f"chain{CHAIN}", servos=tuple(servos), bus=f"sim:{rig_path}"), calibration_path)
+    save_calibration(Calibration(body_name=f"chain{CHAIN}", servos=tuple(servos), bus=f"sim:{rig_path}"),
+                     calibration_path)
     return rig_path, body_path, calibration_path
 
 

@@ -25,9 +25,9 @@ COVER_TOLERANCE_TICKS = 0.5  # a range that covers the Dof's to within rounding 
 
 @dataclass(frozen=True)
 class Calibration:
-    """The servo of every actuated Dof of body ``body``, as measured on bus ``bus``."""
+    """The servo of every actuated Dof of the body named ``body_name``, as measured on bus ``bus``."""
 
-    body: str
+    body_name: str
     servos: tuple[ServoMap, ...]
     passive: tuple[str, ...] = ()
     bus: str = ""
@@ -166,8 +166,8 @@ def check_calibration(calibration: Calibration, body: Body) -> None:
 
 def first_problem(calibration: Calibration, body: Body) -> Problem | None:
     """What ``check_calibration`` raises, with the servo or passive entry it is about."""
-    if calibration.body and calibration.body != body.name:
-        return Problem(CalibrationError(f"the calibration is for body {calibration.body!r}, not {body.name!r}",
+    if calibration.body_name and calibration.body_name != body.name:
+        return Problem(CalibrationError(f"the calibration is for body {calibration.body_name!r}, not {body.name!r}",
                                         attribute="body"))
     seen_dofs: set[str] = set()
     seen_servos: dict[tuple[str, int], str] = {}

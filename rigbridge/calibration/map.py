@@ -13,8 +13,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import overload
 
 import numpy as np
+
+# Several Dof values or ticks at once (a list or tuple becomes an array).
+Values = np.ndarray | list[float] | tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -46,31 +50,44 @@ class ServoMap:
         """Signed ticks per Dof unit of the linear map."""
         return self.direction * self.ratio / self.deg_per_tick
 
-    def to_ticks(self, value: np.ndarray | float) -> np.ndarray | float:
+    @overload
+    def to_ticks(self, value: float) -> float: ...
+    @overload
+    def to_ticks(self, value: Values) -> np.ndarray: ...
+
+    def to_ticks(self, value: Values | float) -> np.ndarray | float:
         """Ticks (unrounded) for Dof values; a curve extrapolates along its end segments."""
         if isinstance(value, (list, tuple)):
             value = np.asarray(value, dtype=float)
         if not self.points:  # plain arithmetic: a float stays a float (every tick, every servo)
             return self.reference_ticks + (value - self.reference_value) * self.ticks_per_unit
-        value = np.asarray(value, dtype=float)
         values, ticks = self._curve()
-        return _interp_extrapolated(value, values, ticks)
+        return _scalar_as_float(value, _interp_extrapolated(np.asarray(value, dtype=float), values, ticks))
 
-    def to_value(self, ticks: np.ndarray | float) -> np.ndarray | float:
+    @overload
+    def to_value(self, ticks: float) -> float: ...
+    @overload
+    def to_value(self, ticks: Values) -> np.ndarray: ...
+
+    def to_value(self, ticks: Values | float) -> np.ndarray | float:
         """Dof values for ticks: the inverse of ``to_ticks``."""
         if isinstance(ticks, (list, tuple)):
             ticks = np.asarray(ticks, dtype=float)
         if not self.points:
             return self.reference_value + (ticks - self.reference_ticks) / self.ticks_per_unit
-        ticks = np.asarray(ticks, dtype=float)
         values, curve_ticks = self._curve()
         if curve_ticks[0] > curve_ticks[-1]:  # np.interp needs rising abscissae
             values, curve_ticks = values[::-1], curve_ticks[::-1]
-        return _interp_extrapolated(ticks, curve_ticks, values)
+        return _scalar_as_float(ticks, _interp_extrapolated(np.asarray(ticks, dtype=float), curve_ticks, values))
 
     def _curve(self) -> tuple[np.ndarray, np.ndarray]:
         points = np.array(sorted(self.points), dtype=float)
         return points[:, 0], points[:, 1]
+
+
+def _scalar_as_float(given: np.ndarray | float, result: np.ndarray) -> np.ndarray | float:
+    """A float for a float given (as the linear map gives), the array otherwise."""
+    return result if isinstance(given, np.ndarray) else float(result)
 
 
 def _interp_extrapolated(x: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:

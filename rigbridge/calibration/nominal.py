@@ -35,7 +35,8 @@ def nominal_calibration(body: Body, *, model: str = DEFAULT_MODEL, bus: str = ""
     position = profile.position
     centre, deg_per_tick = position.center_tick, position.deg_per_tick
     max_travel_deg = min(MAX_TRAVEL_DEG, 0.9 * position.range_deg)  # an AX-12A turns 300 degrees in all
-    servos, passive = [], []
+    servos: list[ServoMap] = []
+    passive: list[str] = []
     for name in body.dof_names:
         if body.is_driven(name):
             continue
@@ -70,11 +71,11 @@ def nominal_calibration(body: Body, *, model: str = DEFAULT_MODEL, bus: str = ""
 
 def virtual_rig_toml(calibration: Calibration, body: Body, *, baud: int = 1_000_000) -> str:
     """A rig file (docs/rig-format.md) with the calibration's servos, each joint at rest."""
-    lines = ["# A virtual rig for body " + json.dumps(calibration.body) + ", written by rigbridge sim make-rig",
+    lines = ["# A virtual rig for body " + json.dumps(calibration.body_name) + ", written by rigbridge sim make-rig",
              "# to match its nominal calibration. Ticks are the servos' own.",
              'format_version = "1.0"',
-             f"name = {json.dumps(calibration.body)}",
-             f"description = {json.dumps('Virtual rig of ' + calibration.body + ': one servo per independent Dof')}",
+             f"name = {json.dumps(calibration.body_name)}",
+             "description = " + json.dumps(f"Virtual rig of {calibration.body_name}: one servo per independent Dof"),
              "", "[bus]", f"baud = {baud}"]
     for servo in calibration.servos:
         profile = profile_of(servo.model)

@@ -63,10 +63,10 @@ def run(args: argparse.Namespace) -> int:
             stats = rig.play(motion, record=args.record, speed=args.speed, progress=Progress("playing"))
         except (RigFault, LimitError) as stop:
             print(f"rigbridge: stopped: {stop}", file=sys.stderr)
-            stats = getattr(stop, "stats", None)
-            if stats is not None:
-                print_summary(rig, stats, time.monotonic() - started)
-            _report_recording(args, stats)
+            partial = stop.stats  # the run up to the stop, when there was one
+            if partial is not None:
+                print_summary(rig, partial, time.monotonic() - started)
+            _report_recording(args, partial)
             if isinstance(stop, LimitError):
                 return EXIT_BAD_INPUT  # the motion asks for what the limits refuse
             return EXIT_INTERRUPTED if stop.reason == "interrupted" else EXIT_FAULT

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         motion, body = load_motion_and_body(path)
         summary = motion_summary(motion, body)
     elif tag == "calibration":
-        named = load_calibration(path).body  # the file on its own first: its errors come first
+        named = load_calibration(path).body_name  # the file on its own first: its errors come first
         body = load_body(data.resolve(args.body) if args.body else calibration_body(path, named))
         summary = calibration_summary(load_calibration(path, body), body)
     else:

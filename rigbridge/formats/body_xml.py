@@ -26,19 +26,21 @@ from rigbridge.model import (
     DofKind,
     GraphicObject,
     Joint,
+    JointType,
     Modifier,
     SlidingCurve,
 )
+from rigbridge.model.dof import Vector3
 
 FORMAT_VERSION = "1.0"
 READS_MAJOR = 1
 
 
 def _vector(src: XmlSource, element: etree._Element | None, attribute: str,
-            default: tuple[float, ...] = (0.0, 0.0, 0.0)) -> tuple[float, ...]:
+            default: Vector3 = (0.0, 0.0, 0.0)) -> Vector3:
     if element is None or element.get(attribute) is None:
         return default
-    return src.numbers(element, attribute)
+    return src.vector3(element, attribute)
 
 
 def _text(element: etree._Element, tag: str) -> str:
@@ -69,12 +71,12 @@ class _BodyReader:
 
     def read(self) -> Body:
         root = self.src.root
-        self._joint(root.find("joint"), parent=None)
+        self._joint(self.src.required_child(root, "joint"), parent=None)
         modifiers = [self._modifier(e) for e in root.findall("modifier")]
         couplings = [self._coupling(e) for e in root.findall("coupling")]
         try:
-            return Body(root.get("name"), tuple(self.joints), tuple(modifiers), tuple(couplings),
-                        description=_text(root, "description"))
+            return Body(self.src.required_attribute(root, "name"), tuple(self.joints), tuple(modifiers),
+                        tuple(couplings), description=_text(root, "description"))
         except DependencyCycleError as e:
             raise self.src.error(self._cycle_element(e.dofs), str(e)) from None
         except ModelError as e:
@@ -95,7 +97,7 @@ class _BodyReader:
         return self.src.root
 
     def _joint(self, element: etree._Element, parent: str | None) -> None:
-        name = element.get("name")
+        name = self.src.required_attribute(element, "name")
         if name in self.element_of:
             raise self.src.error(element, f"a second joint is named {name!r}", "name")
         self.element_of[name] = element
@@ -104,7 +106,7 @@ class _BodyReader:
         placement = element.find("placement")
         try:
             joint = Joint(
-                name, element.get("type"), dofs, parent,
+                name, JointType(self.src.required_attribute(element, "type")), dofs, parent,
                 translation_mm=_vector(self.src, placement, "translation_mm"),
                 rotation_deg=_vector(self.src, placement, "rotation_deg"),
                 graphics=graphics, description=_text(element, "description"),
@@ -118,7 +120,7 @@ class _BodyReader:
             self._joint(child, parent=name)
 
     def _dof(self, joint: str, element: etree._Element) -> Dof:
-        name = element.get("name")
+        name = self.src.required_attribute(element, "name")
         qualified = f"{joint}.{name}"
         if qualified in self.element_of:
             raise self.src.error(element, f"joint {joint!r} has a second Dof named {name!r}", "name")
@@ -152,7 +154,7 @@ class _BodyReader:
         source = CurveInput(element.get("input", "value"))
         input_kind = "param" if source is CurveInput.PARAM else _unit_kind(kind)
         curves = [
-            parse_curve(self.src, only_child_curve(self.src, element.find(axis)), input_kind, "mm")
+            parse_curve(self.src, only_child_curve(self.src, self.src.required_child(element, axis)), input_kind, "mm")
             for axis in "xyz"
         ]
         return SlidingCurve(Curve3(*curves), source)
@@ -163,14 +165,14 @@ class _BodyReader:
         if mesh is not None:  # the file says where, relative to itself; the model keeps it absolute
             mesh = str((self.src.path.parent / mesh).resolve())
         return GraphicObject(
-            element.get("name"), element.get("shape"), mesh,
+            self.src.required_attribute(element, "name"), element.get("shape"), mesh,
             size_mm=_vector(self.src, element, "size_mm", (10.0, 10.0, 10.0)),
             translation_mm=_vector(self.src, placement, "translation_mm"),
             rotation_deg=_vector(self.src, placement, "rotation_deg"),
         )
 
     def _known_dof(self, element: etree._Element, attribute: str) -> str:
-        name = element.get(attribute)
+        name = self.src.required_attribute(element, attribute)
         if name not in self.dof_kinds:
             joint = name.split(".")[0]
             if joint not in self.element_of:

@@ -7,6 +7,7 @@ problem points at the line of the ``<servo>`` or ``<passive>`` it is about.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from lxml import etree
@@ -29,7 +30,7 @@ class _CalibrationReader:
 
     def servo(self, element: etree._Element) -> ServoMap:
         src = self.src
-        dof = element.get("dof")
+        dof = src.required_attribute(element, "dof")
         points = tuple((src.required_number(p, "value"), src.required_number(p, "ticks"))
                        for p in element.findall("point"))
         linear = {a: src.number(element, a) for a in LINEAR_ATTRIBUTES}
@@ -44,14 +45,18 @@ class _CalibrationReader:
             if missing:
                 raise src.error(element, f"<servo dof={dof!r}> needs {missing[0]} (or measured <point>s)")
         try:
-            profile = profile_of(element.get("model"), dof=dof)
+            profile = profile_of(src.required_attribute(element, "model"), dof=dof)
         except CalibrationError as e:
             raise src.error(element, str(e), "model") from None
         low, high = src.numbers(element, "range_ticks")
-        return ServoMap(dof=dof, servo_id=int(element.get("id")), model=profile.name,
-                        deg_per_tick=profile.position.deg_per_tick, range_ticks=(low, high),
-                        direction=int(element.get("direction")), points=points, bus=element.get("bus", ""),
-                        **linear)
+        servo = ServoMap(dof=dof, servo_id=int(src.required_attribute(element, "id")), model=profile.name,
+                         deg_per_tick=profile.position.deg_per_tick, range_ticks=(low, high),
+                         direction=int(src.required_attribute(element, "direction")), points=points,
+                         bus=element.get("bus", ""))
+        reference_value, reference_ticks, ratio = (linear.get(a) for a in LINEAR_ATTRIBUTES)
+        if reference_value is None or reference_ticks is None or ratio is None:
+            return servo  # mapped by its measured points
+        return replace(servo, reference_value=reference_value, reference_ticks=reference_ticks, ratio=ratio)
 
     def servo_error(self, error: CalibrationError, element: etree._Element, servo: ServoMap) -> Exception:
         """A problem with the servo of ``element``: at the attribute, or the <point>, at fault."""
@@ -82,7 +87,8 @@ def load_calibration(path: str | Path, body: Body | None = None) -> Calibration:
         servos.append(servo)
     description = root.find("description")
     calibration = Calibration(
-        body=root.get("body"), servos=tuple(servos), passive=tuple(e.get("dof") for e in passive_elements),
+        body_name=src.required_attribute(root, "body"), servos=tuple(servos),
+        passive=tuple(src.required_attribute(e, "dof") for e in passive_elements),
         bus=root.get("bus", ""), created=root.get("created", ""),
         description=(description.text or "").strip() if description is not None else "",
     )
@@ -101,7 +107,7 @@ def load_calibration(path: str | Path, body: Body | None = None) -> Calibration:
 
 
 def calibration_to_xml(calibration: Calibration) -> bytes:
-    root = etree.Element("calibration", version=FORMAT_VERSION, body=calibration.body)
+    root = etree.Element("calibration", version=FORMAT_VERSION, body=calibration.body_name)
     if calibration.bus:
         root.set("bus", calibration.bus)
     if calibration.created:

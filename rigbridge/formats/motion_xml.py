@@ -44,7 +44,7 @@ class _MotionReader:
         values: dict[str, float] = {}
         params: dict[str, float] = {}
         for s in element.findall("set"):
-            name = s.get("dof")
+            name = src.required_attribute(s, "dof")
             given = [a for a in ("value", "param") if s.get(a) is not None]
             if len(given) != 1:
                 raise src.error(s, f"<set dof={name!r}> needs exactly one of value or param, it has "
@@ -78,7 +78,7 @@ def load_motion(path: str | Path, body: Body | None = None) -> Motion:
     keyframes = tuple(reader.keyframe(e) for e in root.findall("keyframe"))
     description = root.find("description")
     try:
-        return Motion(root.get("name"), root.get("body"), keyframes,
+        return Motion(src.required_attribute(root, "name"), src.required_attribute(root, "body"), keyframes,
                       (description.text or "").strip() if description is not None else "")
     except ModelError as err:
         # The reader has checked what the model checks, each at its place; this is a fallback.

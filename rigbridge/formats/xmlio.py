@@ -10,22 +10,48 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
+from typing import Protocol, cast
 
 from lxml import etree
 
 from rigbridge.errors import FileFormatError
 
-_PARSER_OPTIONS = dict(
-    resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False
-)
 # What can hold a "<" that does not start an element, and where it ends.
 _SKIPPED = ((b"<!--", b"-->"), (b"<![CDATA[", b"]]>"), (b"<?", b"?>"))
 _TAG_NAME = re.compile(rb"<[^\s/>]+")
 _ATTRIBUTE = re.compile(rb"""\s+([^\s=/>]+)\s*=\s*(?:"[^"]*"|'[^']*')""")
 # libxml2's schema messages about an attribute begin "Element 'dof', attribute 'axis': ".
 _SCHEMA_ATTRIBUTE = re.compile(r"Element '[^']*', attribute '([^']*)': ")
+
+
+def _safe_parser(target: etree.ParserTarget | None = None) -> etree.XMLParser:
+    """A parser that resolves no entities, loads no DTD and touches no network."""
+    return etree.XMLParser(
+        resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False,
+        target=target,
+    )
+
+
+def _source_line(element: etree._Element) -> int | None:
+    """libxml2's line for ``element``, None when it has none."""
+    # lxml-stubs write `sourceline = ...  # Optional[int]`, a comment mypy does not read as a type.
+    return cast("int | None", element.sourceline)
+
+
+class _SchemaError(Protocol):
+    """What validate reads of an lxml _LogEntry (lxml-stubs leave the error log untyped)."""
+
+    message: str
+    line: int
+    path: str
+
+
+def _schema_errors(schema: etree.XMLSchema) -> Sequence[_SchemaError]:
+    """The schema's error log of its last validation: at run time a sequence of _LogEntry."""
+    return cast("Sequence[_SchemaError]", schema.error_log)
 
 
 class _Doctype(Exception):
@@ -42,8 +68,18 @@ class _PrologCheck:
     def doctype(self, name: str, public_id: str | None, system_url: str | None) -> None:
         raise _Doctype()
 
-    def start(self, tag: str, attrib: dict[str, str]) -> None:
+    def start(self, tag: str | bytes, attrib: dict[str | bytes, str | bytes]) -> None:
         raise _RootReached()
+
+    # The rest of lxml's target interface: nothing in the prolog but a DOCTYPE matters.
+    def comment(self, text: str | bytes) -> None:
+        return None
+
+    def data(self, data: str | bytes) -> None:
+        return None
+
+    def end(self, tag: str | bytes) -> None:
+        return None
 
     def close(self) -> None:
         return None
@@ -63,7 +99,7 @@ class XmlSource:
             if byte == 0x0A:
                 self._line_starts.append(i + 1)
         self._refuse_doctype()
-        parser = etree.XMLParser(**_PARSER_OPTIONS)
+        parser = _safe_parser()
         try:
             self.tree = etree.fromstring(self.data, parser).getroottree()
         except etree.XMLSyntaxError as e:
@@ -78,7 +114,7 @@ class XmlSource:
     def _refuse_doctype(self) -> None:
         """A DOCTYPE is an error, found before its entities could be expanded even once."""
         try:
-            etree.fromstring(self.data, etree.XMLParser(target=_PrologCheck(), **_PARSER_OPTIONS))
+            etree.fromstring(self.data, _safe_parser(target=_PrologCheck()))
         except _Doctype:
             at = self.data.find(b"<!DOCTYPE")
             line, column = self._position(at) if at >= 0 else (None, None)
@@ -104,7 +140,7 @@ class XmlSource:
             self._tag_offsets = self._index_start_tags()
         at = self._tag_offsets.get(element)
         if at is None:
-            return element.sourceline, None
+            return _source_line(element), None
         if attribute is not None:
             found = self._attribute_offset(at, attribute)
             if found is not None:
@@ -189,6 +225,28 @@ class XmlSource:
             raise self.error(element, f"<{element.tag}> needs a {attribute} attribute")
         return value
 
+    def vector3(self, element: etree._Element, attribute: str) -> tuple[float, float, float]:
+        """A three-number attribute (the schemas' vector3) as finite floats."""
+        values = self.numbers(element, attribute)
+        if len(values) != 3:
+            raise self.error(element, f"{attribute} must be three numbers, has {len(values)}", attribute)
+        x, y, z = values
+        return x, y, z
+
+    def required_attribute(self, element: etree._Element, attribute: str) -> str:
+        """An attribute the schema requires: its text (an error, never None, should it be missing)."""
+        value = element.get(attribute)
+        if value is None:
+            raise self.error(element, f"<{element.tag}> needs a {attribute} attribute")
+        return value
+
+    def required_child(self, element: etree._Element, tag: str) -> etree._Element:
+        """The first ``tag`` child, which the schema requires (an error should it be missing)."""
+        found = element.find(tag)
+        if found is None:
+            raise self.error(element, f"<{element.tag}> needs a <{tag}> element")
+        return found
+
     def check_root(self, tag: str, reads_major: int) -> None:
         """Right kind of file, and a version this rigbridge can read."""
         root = self.root
@@ -213,9 +271,10 @@ class XmlSource:
         schema = _schema(schema_name)
         if schema.validate(self.tree):
             return
-        entry = schema.error_log[0]
+        entry = _schema_errors(schema)[0]
         message = entry.message.replace("{http://www.w3.org/2001/XMLSchema}", "xs:")
-        line, column = entry.line, None
+        line: int | None = entry.line
+        column: int | None = None
         if entry.path:
             try:
                 found = self.tree.xpath(entry.path)
@@ -223,7 +282,7 @@ class XmlSource:
                 found = []
             elements = [e for e in found if isinstance(e, etree._Element)] if isinstance(found, list) else []
             # The path may name several elements; libxml2's line tells them apart.
-            element = next((e for e in elements if e.sourceline == entry.line), None)
+            element = next((e for e in elements if _source_line(e) == entry.line), None)
             if element is None and elements:
                 element = elements[0]
             if element is not None:
@@ -237,8 +296,8 @@ _SCHEMAS: dict[str, etree.XMLSchema] = {}
 
 def _schema(name: str) -> etree.XMLSchema:
     if name not in _SCHEMAS:
-        text = resources.files("rigbridge.formats").joinpath("schemas", name).read_bytes()
-        _SCHEMAS[name] = etree.XMLSchema(etree.fromstring(text, etree.XMLParser(**_PARSER_OPTIONS)))
+        text = (resources.files("rigbridge.formats") / "schemas" / name).read_bytes()
+        _SCHEMAS[name] = etree.XMLSchema(etree.fromstring(text, _safe_parser()))
     return _SCHEMAS[name]
 
 

@@ -43,9 +43,12 @@ class SlidingCurve:
     input: CurveInput = CurveInput.VALUE
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Dof:
     """One degree of freedom. ``min``/``max``/``rest``/comfort are degrees or millimetres.
+
+    ``rest`` and the comfort range may be given as None: rest is then 0 clipped into the range,
+    the comfort range the whole range. A Dof made holds all three as floats.
 
     ``translation_mm``/``rotation_deg`` place the Dof's frame relative to the previous Dof of
     its joint (or the joint frame for the first one) before it moves.
@@ -56,9 +59,9 @@ class Dof:
     axis: Vector3
     min: float
     max: float
-    rest: float | None = None
-    comfort_min: float | None = None
-    comfort_max: float | None = None
+    rest: float
+    comfort_min: float
+    comfort_max: float
     translation_mm: Vector3 = (0.0, 0.0, 0.0)
     rotation_deg: Vector3 = (0.0, 0.0, 0.0)
     sliding: SlidingCurve | None = None
@@ -68,6 +71,21 @@ class Dof:
     max_velocity_per_s: float | None = None
     max_acceleration_per_s2: float | None = None
 
+    def __init__(self, name: str, kind: DofKind, axis: Vector3, min: float, max: float,
+                 rest: float | None = None, comfort_min: float | None = None, comfort_max: float | None = None,
+                 translation_mm: Vector3 = (0.0, 0.0, 0.0), rotation_deg: Vector3 = (0.0, 0.0, 0.0),
+                 sliding: SlidingCurve | None = None, description: str = "",
+                 max_velocity_per_s: float | None = None, max_acceleration_per_s2: float | None = None) -> None:
+        # Written out: rest and comfort may be given as None, which a generated __init__ would
+        # make their fields' type too. __post_init__ gives a None its default: a Dof holds floats.
+        given = {"name": name, "kind": kind, "axis": axis, "min": min, "max": max, "rest": rest,
+                 "comfort_min": comfort_min, "comfort_max": comfort_max, "translation_mm": translation_mm,
+                 "rotation_deg": rotation_deg, "sliding": sliding, "description": description,
+                 "max_velocity_per_s": max_velocity_per_s, "max_acceleration_per_s2": max_acceleration_per_s2}
+        for key, value in given.items():
+            object.__setattr__(self, key, value)
+        self.__post_init__()
+
     def __post_init__(self) -> None:
         numbers = {"min": self.min, "max": self.max, "rest": self.rest, "comfort_min": self.comfort_min,
                    "comfort_max": self.comfort_max, "max_velocity_per_s": self.max_velocity_per_s,
@@ -76,8 +94,9 @@ class Dof:
             if number is not None and not np.isfinite(number):
                 raise ModelError(f"Dof {self.name!r}: {label} must be a finite number, got {number}")
         for label in ("max_velocity_per_s", "max_acceleration_per_s2"):
-            if numbers[label] is not None and not numbers[label] > 0:
-                raise ModelError(f"Dof {self.name!r}: {label} must be positive, got {numbers[label]:g}")
+            limit = numbers[label]
+            if limit is not None and not limit > 0:
+                raise ModelError(f"Dof {self.name!r}: {label} must be positive, got {limit:g}")
         axis = np.asarray(self.axis, dtype=float)
         if axis.shape != (3,) or not np.all(np.isfinite(axis)):
             raise ModelError(f"Dof {self.name!r}: its axis {tuple(self.axis)} must be three finite numbers")

@@ -6,9 +6,10 @@ Angles in these kernels are radians; the rest of the model speaks degrees.
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 
-def translation(offset_mm: np.ndarray) -> np.ndarray:
+def translation(offset_mm: npt.ArrayLike) -> np.ndarray:
     """T(offset): shape (..., 3) -> (..., 4, 4)."""
     offset_mm = np.asarray(offset_mm, dtype=float)
     out = np.broadcast_to(np.eye(4), (*offset_mm.shape[:-1], 4, 4)).copy()
@@ -16,7 +17,7 @@ def translation(offset_mm: np.ndarray) -> np.ndarray:
     return out
 
 
-def rotation(axis: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
+def rotation(axis: npt.ArrayLike, angle_rad: npt.ArrayLike) -> np.ndarray:
     """R(axis, angle) by Rodrigues' formula: unit axis (3,), angles (...) -> (..., 4, 4)."""
     angle_rad = np.asarray(angle_rad, dtype=float)
     x, y, z = np.asarray(axis, dtype=float)

@@ -62,6 +62,12 @@ def _number(path, line_no: int, column: int, token: str) -> float:
     return value
 
 
+def _xyz(path, line_no: int, words: list[tuple[int, str]]) -> tuple[float, float, float]:
+    """The three numbers of three (column, word) pairs."""
+    (cx, x), (cy, y), (cz, z) = words
+    return _number(path, line_no, cx, x), _number(path, line_no, cy, y), _number(path, line_no, cz, z)
+
+
 def _tokens(line: str) -> list[tuple[int, str]]:
     """The whitespace-separated words of a line with their 1-based columns."""
     out = []
@@ -94,7 +100,7 @@ def _read_obj(path: Path, data: bytes) -> Mesh:
             if len(words) < 4:
                 col = words[-1][0] + len(words[-1][1]) if words else 1
                 raise FileFormatError(path, line_no, col, f"{keyword!r} needs three numbers, found {len(words) - 1}")
-            xyz = tuple(_number(path, line_no, c, w) for c, w in words[1:4])
+            xyz = _xyz(path, line_no, words[1:4])
             for c, w in words[4:]:
                 _number(path, line_no, c, w)
             (positions if keyword == "v" else normals).append(xyz)
@@ -119,10 +125,10 @@ def _corner(path, line_no: int, column: int, word: str, nv: int, nt: int, nn: in
     parts = word.split("/")
     if len(parts) > 3 or not parts[0]:
         raise FileFormatError(path, line_no, column, f"{word!r} is not a face corner (v, v/t, v//n or v/t/n)")
-    indices = []
+    indices: list[int] = []  # -1: not given
     for part, count, what in zip(parts, (nv, nt, nn), ("vertex", "texture coordinate", "normal")):
         if not part:
-            indices.append(None)
+            indices.append(-1)
             continue
         try:
             i = int(part)
@@ -133,7 +139,7 @@ def _corner(path, line_no: int, column: int, word: str, nv: int, nt: int, nn: in
             raise FileFormatError(path, line_no, column, f"{word!r}: {what} index {i} is out of range "
                                   f"(there are {count} so far)")
         indices.append(resolved)
-    normal = indices[2] if len(indices) == 3 and indices[2] is not None else -1
+    normal = indices[2] if len(indices) == 3 else -1
     return indices[0], normal
 
 
@@ -220,7 +226,7 @@ def _ascii_stl(path: Path, data: bytes) -> Mesh:
             elif keyword == "facet":
                 if len(words) != 5 or words[1][1].lower() != "normal":
                     raise FileFormatError(path, line_no, col, "expected 'facet normal nx ny nz'")
-                facet_normals.append(tuple(_number(path, line_no, c, w) for c, w in words[2:5]))
+                facet_normals.append(_xyz(path, line_no, words[2:5]))
                 state = "facet"
             else:
                 raise FileFormatError(path, line_no, col, f"expected 'facet' or 'endsolid', found {words[0][1]!r}")
@@ -235,7 +241,7 @@ def _ascii_stl(path: Path, data: bytes) -> Mesh:
                     raise FileFormatError(path, line_no, col, f"'vertex' needs three numbers, found {len(words) - 1}")
                 if len(vertices) == 3:
                     raise FileFormatError(path, line_no, col, "a facet has more than three vertices")
-                vertices.append(tuple(_number(path, line_no, c, w) for c, w in words[1:4]))
+                vertices.append(_xyz(path, line_no, words[1:4]))
             elif keyword == "endloop":
                 if len(vertices) != 3:
                     raise FileFormatError(path, line_no, col, f"a facet needs three vertices, found {len(vertices)}")

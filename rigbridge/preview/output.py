@@ -104,7 +104,8 @@ def _write_video(path: Path, frames: Iterator[np.ndarray], fps: float, count: in
         import imageio.v2 as imageio
     except ImportError:
         raise RigbridgeError("MP4 needs imageio-ffmpeg: pip install 'rigbridge[preview]' (or write a .gif)") from None
-    with imageio.get_writer(path, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=7,
-                            macro_block_size=8) as writer:
+    writer = imageio.get_writer(path, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=7,
+                                macro_block_size=8)
+    with writer:  # not "as writer": imageio's stubs type __enter__ as its base class
         for frame in counted():
             writer.append_data(frame)

@@ -12,10 +12,11 @@ import numpy as np
 
 from rigbridge.preview.camera import Camera
 from rigbridge.preview.context import create_context
-from rigbridge.preview.scene import Frame, Scene
+from rigbridge.preview.scene import RGBA, Frame, Scene
 
 BACKGROUND = (0.94, 0.95, 0.97)
 GRID_MINOR, GRID_MAJOR = (0.80, 0.82, 0.86, 1.0), (0.62, 0.65, 0.70, 1.0)
+_GridLines = list[tuple[np.ndarray, RGBA]]  # segment end points (2n, 3) and their colour
 GRID_STEP_MM, GRID_MAJOR_EVERY = 100.0, 5
 
 MESH_VERTEX = """
@@ -116,7 +117,7 @@ class Renderer:
                                          fragment_shader=LINE_FRAGMENT)
         self._line_program["viewport"].value = (size[0] / 2, size[1] / 2)
         self._meshes = {key: self._upload(mesh) for key, mesh in scene.meshes.items()}
-        self._grid: tuple | None = None
+        self._grid: _GridLines | None = None
 
     def _upload(self, mesh) -> tuple:
         ctx = self.ctx
@@ -210,14 +211,15 @@ class Renderer:
         for points, color in self._grid:
             self._draw_lines(points, color, view_projection, GRID_WIDTH_PX)
 
-    def _grid_segments(self) -> list:
+    def _grid_segments(self) -> _GridLines:
         """Squares of 100 mm on the ground under the body, a darker line every 500 mm."""
         low, high = self.scene.bounds(self.scene.body.rest_values)
         y = self.scene.ground_y_mm
         span = max(high[0] - low[0], high[2] - low[2], 400.0) * 1.5
         centre_x, centre_z = (low[0] + high[0]) / 2, (low[2] + high[2]) / 2
         count = int(np.ceil(span / GRID_STEP_MM / 2))
-        minor, major = [], []
+        minor: list[tuple[float, float, float]] = []
+        major: list[tuple[float, float, float]] = []
         for k in range(-count, count + 1):
             offset = k * GRID_STEP_MM
             x0 = round(centre_x / GRID_STEP_MM) * GRID_STEP_MM

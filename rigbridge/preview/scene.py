@@ -237,7 +237,7 @@ class _ArcDrawer:
         self.out, self.centre, self.axis, self.zero, self.radius = out, centre, axis, zero, radius
         self.ninety = np.cross(axis, zero)
 
-    def _point(self, angle_deg: np.ndarray, scale: float) -> np.ndarray:
+    def _point(self, angle_deg: np.ndarray | float, scale: float) -> np.ndarray:
         a = np.radians(np.atleast_1d(angle_deg))[:, None]
         return self.centre + self.radius * scale * (np.cos(a) * self.zero + np.sin(a) * self.ninety)
 

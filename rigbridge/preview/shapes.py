@@ -76,8 +76,7 @@ def _grid(rings: np.ndarray, start: np.ndarray | None = None, end: np.ndarray | 
     (a hoop) and there are no poles."""
     n, k, _ = rings.shape
     points = [rings.reshape(-1, 3)]
-    i, j = np.meshgrid(np.arange(n if closed else n - 1), np.arange(k), indexing="ij")
-    i, j = i.ravel(), j.ravel()
+    i, j = (grid.ravel() for grid in np.meshgrid(np.arange(n if closed else n - 1), np.arange(k), indexing="ij"))
     a = i * k + j
     b = i * k + (j + 1) % k
     c = ((i + 1) % n) * k + (j + 1) % k
@@ -704,7 +703,9 @@ def _box(q: _Q) -> list[Mesh]:
     # a plain box, 1 x 1 x 1 hanging from the origin (for graphics with neither shape nor mesh)
     corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-1.0, 0.0) for z in (-0.5, 0.5)])
     faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
-    positions, normals, tris = [], [], []
+    positions: list[np.ndarray] = []
+    normals: list[np.ndarray] = []
+    tris: list[tuple[int, int, int]] = []
     for face in faces:
         p = corners[list(face)]
         nrm = np.cross(p[1] - p[0], p[2] - p[0])

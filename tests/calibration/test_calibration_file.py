@@ -202,7 +202,7 @@ def test_bundled_calibration_loads_against_its_body(name):
     assert data.calibration_for(body_name) == data.path(name)
     body = load_body(data.path(body_name))
     calibration = load_calibration(data.path(name), body)
-    assert calibration.body == body_name
+    assert calibration.body_name == body_name
     assert calibration == load_calibration(data.path(name))  # the body adds checks, not content
     actuated = set(calibration.dofs) | set(calibration.passive)
     assert all(n in actuated for n in body.dof_names if not body.is_driven(n))
@@ -247,7 +247,7 @@ def test_round_trip_of_a_curve_a_bus_per_servo_and_every_optional_attribute(knee
     curve = ServoMap(dof="femur_tibia.flexion", servo_id=7, model="XM430-W350", deg_per_tick=360 / 4096,
                      range_ticks=(1000.0, 3000.0), direction=-1, bus="/dev/ttyUSB1",
                      points=((120.0, 1000.0), (0.0, 3000.0), (60.0, 2100.5)))  # in any order
-    first = Calibration(body="knee", servos=(curve,), bus="/dev/ttyUSB0", created="2024-05-17T10:42:00+02:00",
+    first = Calibration(body_name="knee", servos=(curve,), bus="/dev/ttyUSB0", created="2024-05-17T10:42:00+02:00",
                         description="A knee on a four-bar linkage.\nSecond line.")
     saved = tmp_path / "knee.cal.xml"
     save_calibration(first, saved)

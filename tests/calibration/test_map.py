@@ -177,6 +177,14 @@ def test_maps_take_arrays_and_numbers_alike(servo):
     assert servo.to_value(ticks) == pytest.approx([float(servo.to_value(t)) for t in ticks])
 
 
+@PROPERTY
+@given(linear_maps() | curve_maps(), finite(-500.0, 500.0))
+def test_a_number_maps_to_a_float(servo, number):
+    # A curve once gave a 0-d array beyond its ends, which round() refuses.
+    assert type(servo.to_ticks(number)) is float and type(servo.to_value(number + 2048.0)) is float
+    assert isinstance(round(servo.to_ticks(number)), int)
+
+
 # ---- extrapolation ----------------------------------------------------------------------------
 
 

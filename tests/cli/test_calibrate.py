@@ -87,7 +87,7 @@ def run(capsys, buses, monkeypatch) -> Callable[..., tuple[int, Person]]:
 
 
 def assert_same_calibration(got: Calibration, expected: Calibration) -> None:
-    assert (got.body, got.bus, got.passive) == (expected.body, expected.bus, expected.passive)
+    assert (got.body_name, got.bus, got.passive) == (expected.body_name, expected.bus, expected.passive)
     assert len(got.servos) == len(expected.servos)
     for mine, theirs in zip(got.servos, expected.servos):
         assert (mine.dof, mine.servo_id, mine.model, mine.direction) == \

@@ -172,7 +172,7 @@ def test_xml_block_is_a_whole_file_that_loads(block: Block, examples: Path):
         return
     if block.root.tag == "calibration":
         loose = load_calibration(path)
-        calibration = load_calibration(path, body_of_calibration(path, loose.body))  # every check
+        calibration = load_calibration(path, body_of_calibration(path, loose.body_name))  # every check
         assert calibration == loose
         saved = examples / "saved" / block.file_name
         saved.parent.mkdir(exist_ok=True)

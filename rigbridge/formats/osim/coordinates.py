@@ -89,12 +89,12 @@ class CoordinatePlan:
         if not users:
             self.notes.append(f"coordinate {coordinate.name} of {joint.name} moves no axis: it has no Dof")
             return
-        linear = [a for a in users if a.coordinates == (coordinate.name,) and isinstance(a.function, Linear)
-                  and a.function.slope != 0]
-        exact = [a for a in linear if abs(a.function.slope) == 1.0 and a.function.intercept == 0.0]
-        carrier = (exact or linear or [None])[0]
-        if carrier is not None:
-            slope, intercept = carrier.function.slope, carrier.function.intercept
+        linear = [(a, a.function) for a in users if a.coordinates == (coordinate.name,)
+                  and isinstance(a.function, Linear) and a.function.slope != 0]
+        exact = [(a, line) for a, line in linear if abs(line.slope) == 1.0 and line.intercept == 0.0]
+        if exact or linear:
+            carrier, line = (exact or linear)[0]
+            slope, intercept = line.slope, line.intercept
             # About the reversed axis the Dof turns the other way: its value rises with q.
             k = unit_factor(carrier.rotation) * math.copysign(1.0, slope)
             self.carried[coordinate.name] = Carried(dof_key(joint.name, coordinate.name), carrier, k * slope,

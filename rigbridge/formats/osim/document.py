@@ -199,6 +199,11 @@ class _Reader:
             raise self.src.error(found, f"<{tag}> must be true or false, not {text!r}")
         return text == "true"
 
+    def part(self, element: etree._Element, tag: str) -> etree._Element:
+        """``element``'s child ``tag``, to point at (``element`` itself should it have none)."""
+        found = element.find(tag)
+        return element if found is None else found
+
     def text(self, element: etree._Element, tag: str) -> str:
         found = element.find(tag)
         return "" if found is None else (found.text or "").strip()
@@ -263,6 +268,8 @@ class _Reader:
         broken: dict[str, FileFormatError] = {}  # frames that cannot be read: an error if a joint uses them
 
         def collect(owner_path: str, holder: etree._Element | None) -> None:
+            if holder is None:
+                return
             for frame in _elements(holder):
                 path = f"{owner_path}/{frame.get('name')}"
                 if frame.tag != "PhysicalOffsetFrame":
@@ -279,7 +286,7 @@ class _Reader:
                     broken[path] = e
                     continue
                 frames[path] = (_join(path, parent), placed)
-                places[path] = frame.find("socket_parent") if frame.find("socket_parent") is not None else frame
+                places[path] = self.part(frame, "socket_parent")
                 collect(path, frame.find("components"))
 
         collect("/ground", model.find("Ground/components"))
@@ -347,12 +354,12 @@ class _Reader:
             self.check_type(joint, what)
             self.only(joint, _JOINT_CHILDREN[3], what)
             if self.flag(joint, "reverse"):
-                raise self.src.error(joint.find("reverse"), f"{what}: a reversed joint (<reverse>true) cannot be "
-                                                            "imported; reverse it in OpenSim first")
+                raise self.src.error(self.part(joint, "reverse"), f"{what}: a reversed joint (<reverse>true) cannot "
+                                                                  "be imported; reverse it in OpenSim first")
             parent = self.text(joint, "parent_body") or GROUND
             if parent not in bodies:
-                raise self.src.error(joint.find("parent_body"), f"{what}: its parent_body {parent!r} is not a body "
-                                                                "of the model")
+                raise self.src.error(self.part(joint, "parent_body"), f"{what}: its parent_body {parent!r} is not a "
+                                                                      "body of the model")
             x_pf = offset(self.vector(joint, "location_in_parent", what),
                           self.vector(joint, "orientation_in_parent", what))
             x_bm = offset(self.vector(joint, "location", what), self.vector(joint, "orientation", what))
@@ -375,17 +382,20 @@ class _Reader:
             raise self.src.error(element, f"{what}: expected <Coordinate>, found <{element.tag}>")
         self.only(element, _COORDINATE_CHILDREN, what)
         if self.flag(element, "prescribed"):
-            raise self.src.error(element.find("prescribed"), f"{what} is prescribed (a function of time); a rig "
-                                                             "Dof is moved by its motion file: unprescribe it first")
+            raise self.src.error(self.part(element, "prescribed"), f"{what} is prescribed (a function of time); a "
+                                                                   "rig Dof is moved by its motion file: unprescribe "
+                                                                   "it first")
         found = element.find("default_value")
         default = single_number(self.src, found, what) if found is not None else 0.0
         range_ = element.find("range")
         ends = numbers_of(self.src, range_, what) if range_ is not None else (-np.inf, np.inf)
         if len(ends) != 2:
-            raise self.src.error(range_, f"{what}: <range> must be two numbers, lowest first, not {len(ends)}")
+            raise self.src.error(self.part(element, "range"),
+                                 f"{what}: <range> must be two numbers, lowest first, not {len(ends)}")
         low, high = ends
         if not low <= high:
-            raise self.src.error(range_, f"{what}: its range {low:g} {high:g} is not lowest first")
+            raise self.src.error(self.part(element, "range"),
+                                 f"{what}: its range {low:g} {high:g} is not lowest first")
         # 3.x's motion_type is not read: OpenSim itself takes it from the axes the coordinate moves.
         return Coordinate(name, default, (low, high), self.flag(element, "clamped"), self.flag(element, "locked"),
                           element)
@@ -397,7 +407,8 @@ class _Reader:
             axes = self.spatial_transform(joint, what, coordinates)
         else:
             if joint.find("SpatialTransform") is not None:
-                raise self.src.error(joint.find("SpatialTransform"), f"{what}: a <{joint.tag}> has no SpatialTransform")
+                raise self.src.error(self.part(joint, "SpatialTransform"),
+                                     f"{what}: a <{joint.tag}> has no SpatialTransform")
             pattern = _EQUIVALENT_AXES[joint.tag]
             needed = 1 + max((i for *_, i in pattern), default=-1)
             if len(coordinates) != needed:
@@ -424,7 +435,7 @@ class _Reader:
             names = tuple(self.text(element, "coordinates").split())
             for n in names:
                 if n not in known:
-                    raise self.src.error(element.find("coordinates"),
+                    raise self.src.error(self.part(element, "coordinates"),
                                          f"{about}: {n!r} is not a coordinate of this joint (it has: "
                                          + ", ".join(sorted(known)) + ")")
             direction = self.vector(element, "axis", about, default=(np.nan,) * 3)

@@ -42,8 +42,8 @@ def bone(model: OsimModel, body: str, frame: np.ndarray) -> GraphicObject:
     length_mm = max(max(reach, default=0.0), 2.0 * float(np.linalg.norm(mass_center)), _SHORTEST_M) * MM_PER_M
     shape = shape_for(body)
     width, depth = _PROPORTIONS.get(shape, _SLENDER)
-    size_mm = tuple(round(v, 1) for v in (length_mm, max(width * length_mm, _THINNEST_MM),
-                                          max(depth * length_mm, _THINNEST_MM)))
+    x, y, z = (round(v, 1) for v in (length_mm, max(width * length_mm, _THINNEST_MM),
+                                     max(depth * length_mm, _THINNEST_MM)))
     translation_mm, rotation_deg = placement_mm(frame)
-    return GraphicObject(rigbridge_name(body), shape=shape, size_mm=size_mm, translation_mm=translation_mm,
+    return GraphicObject(rigbridge_name(body), shape=shape, size_mm=(x, y, z), translation_mm=translation_mm,
                          rotation_deg=rotation_deg)

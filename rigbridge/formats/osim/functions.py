@@ -38,7 +38,7 @@ def child(src: XmlSource, element: etree._Element, tag: str, what: str) -> etree
     return found
 
 
-def _knots(kind: type[Curve]) -> Callable[[XmlSource, etree._Element, str], Curve]:
+def _knots(kind: type[PiecewiseLinear | SimmSpline]) -> Callable[[XmlSource, etree._Element, str], Curve]:
     def read(src: XmlSource, element: etree._Element, what: str) -> Curve:
         x = numbers_of(src, child(src, element, "x", what), what)
         y = numbers_of(src, child(src, element, "y", what), what)

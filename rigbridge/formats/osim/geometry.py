@@ -25,7 +25,7 @@ def xyz_degrees(rotation: np.ndarray) -> tuple[float, float, float]:
         c = math.atan2(-rotation[0, 1], rotation[0, 0])
     else:  # gimbal lock: put it all in a
         a, c = math.atan2(rotation[2, 1], rotation[1, 1]), 0.0
-    return tuple(_clean(math.degrees(v)) for v in (a, b, c))
+    return _clean(math.degrees(a)), _clean(math.degrees(b)), _clean(math.degrees(c))
 
 
 def _clean(value: float) -> float:
@@ -35,7 +35,8 @@ def _clean(value: float) -> float:
 
 def placement_mm(m: np.ndarray) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """A 4x4 in metres -> (translation_mm, rotation_deg) of a rigbridge placement."""
-    return tuple(_clean(float(v)) for v in m[:3, 3] * MM_PER_M), xyz_degrees(m[:3, :3])
+    x, y, z = (_clean(float(v)) for v in m[:3, 3] * MM_PER_M)
+    return (x, y, z), xyz_degrees(m[:3, :3])
 
 
 def rotation(direction, angle_rad: float) -> np.ndarray:

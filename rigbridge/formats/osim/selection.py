@@ -96,5 +96,7 @@ def _connecting_hint(model: OsimModel, roots: list[str]) -> str:
         for body, joint in c:
             if body == common:
                 break
+            if joint is None:  # only a chain's top hangs from nothing, and every chain holds common
+                raise RuntimeError(f"body {body!r} hangs from no joint below {common!r}")
             needed.append(joint.name)
     return f"; add {', '.join(dict.fromkeys(needed))} to --joints (they connect them through {common!r})"

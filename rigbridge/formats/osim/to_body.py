@@ -187,7 +187,7 @@ class _Converter:
         translations = [a for a in osim.axes if not a.rotation]
         # Constant translations are part of the placement (translations commute); OpenSim moves
         # along the unit vector of an axis, however long it is written.
-        fixed = sum((a.function.value * unit(a.direction) for a in translations if not a.coordinates), np.zeros(3))
+        fixed = sum((_fixed_value(a) * unit(a.direction) for a in translations if not a.coordinates), np.zeros(3))
         placement = body_frame @ osim.parent_offset @ translation(fixed)
         host = self._sliding_host(osim)
         dofs, sliding = self._translation_dofs(osim, host, what)
@@ -222,7 +222,7 @@ class _Converter:
         for axis in (a for a in osim.axes if a.rotation):
             if axis.coordinates:
                 return axis if self.plan.is_carrier(axis) else None
-            if axis.function.value:
+            if _fixed_value(axis):
                 return None
         return None
 
@@ -248,8 +248,8 @@ class _Converter:
         pending = np.eye(4)  # fixed rotations since the last Dof
         for axis in (a for a in osim.axes if a.rotation):
             if not axis.coordinates:
-                if axis.function.value:
-                    pending = pending @ rotation(axis.direction, axis.function.value)
+                if angle := _fixed_value(axis):
+                    pending = pending @ rotation(axis.direction, angle)
                 continue
             dof = self.dof(osim, axis, DofKind.ROTATION, pending)
             if axis is host and sliding:
@@ -324,6 +324,14 @@ class _Converter:
                     "sweeps)", self.src, axis)
 
 
+def _fixed_value(axis: Axis) -> float:
+    """The value of an axis that no coordinate moves: a Constant (``_check_axes`` refuses others)."""
+    if not isinstance(axis.function, Constant):
+        raise RuntimeError(f"axis {axis.name!r} moves with no coordinate, yet its function is a "
+                           f"{type(axis.function).__name__}, not a Constant")
+    return axis.function.value
+
+
 def _finite_range(src, c) -> tuple[float, float]:
     if not all(math.isfinite(v) for v in c.range):
         raise src.error(c.element, f"coordinate {c.name!r} has no finite <range>: a rig needs one")
@@ -333,8 +341,9 @@ def _finite_range(src, c) -> tuple[float, float]:
 def _dof(name: str, kind: DofKind, direction, limits: tuple[float, float, float], placed: _Placed,
          description: str, src, axis: Axis) -> Dof:
     low, high, rest = limits
+    x, y, z = (float(v) for v in direction)
     try:
-        return Dof(name, kind, tuple(float(v) for v in direction), low, high, rest,
+        return Dof(name, kind, (x, y, z), low, high, rest,
                    translation_mm=placed.translation_mm, rotation_deg=placed.rotation_deg, description=description)
     except ModelError as e:
         raise src.error(axis.element, str(e)) from None
@@ -369,8 +378,8 @@ def _with_driven_ranges(body: Body) -> Body:
         found = limits.get(f"{joint.name}.{dof.name}")
         if found is None:
             return dof
-        # comfort None: the whole new range (a driven Dof's comfort is its range, as made)
-        return replace(dof, min=found[0], max=found[1], rest=found[2], comfort_min=None, comfort_max=None)
+        # comfort: the whole new range (a driven Dof's comfort is its range, as made)
+        return replace(dof, min=found[0], max=found[1], rest=found[2], comfort_min=found[0], comfort_max=found[1])
 
     return replace(body, joints=tuple(replace(j, dofs=tuple(ranged(j, d) for d in j.dofs)) for j in body.joints))
 
