@@ -24,6 +24,27 @@ def test_fixtures_give_a_virtual_rig_and_an_open_bus(pytester):
     result.assert_outcomes(passed=2)
 
 
+def test_virtual_rig_bus_opens_each_rig_asked_for_and_closes_them(pytester):
+    pytester.makepyfile(
+        """
+        held = []
+
+        def test_two_rigs(virtual_rig_bus, manual_clock):
+            knee, arm = virtual_rig_bus("knee"), virtual_rig_bus("arm")
+            assert knee.is_virtual and knee.virtual.clock is manual_clock and knee.spec == "virtual knee"
+            assert [s.id for s in arm.scan(range(8))] == [s.id for s in arm.virtual.servos]
+            held.extend([knee, arm])
+
+        def test_closed():
+            assert all(bus.closed for bus in held)
+            from rigbridge.sim.transports.inprocess import _buses
+            assert not _buses  # both virtual rigs were unpublished
+        """
+    )
+    result = pytester.runpytest_subprocess("-q", "-W", "error::ResourceWarning")
+    result.assert_outcomes(passed=2)
+
+
 def test_hardware_tests_are_skipped_without_a_bus_and_say_why(pytester):
     pytester.makepyfile(
         """

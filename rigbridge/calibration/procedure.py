@@ -19,7 +19,7 @@ Torque stays off throughout: nothing here ever moves a joint.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from datetime import datetime, timezone
 from itertools import pairwise
@@ -157,7 +157,7 @@ class CalibrationProcedure:
         self._notes["fit"] = []
         maps = tuple(self._fit_dof(dof, sid) for dof, sid in self.servos.items())
         calibration = Calibration(
-            body=self.body.name, servos=maps, passive=self.passive, bus=self.bus_label, created=_now(),
+            body_name=self.body.name, servos=maps, passive=self.passive, bus=self.bus_label, created=_now(),
             description=f"Measured by hand with rigbridge calibrate: {len(self._steps)} points "
                         f"for {len(maps)} servo{'s' if len(maps) != 1 else ''}.",
         )
@@ -324,9 +324,9 @@ def _check_readings(points: list[tuple[Step, int]], ends: tuple[int, int], profi
     """Every reading inside one turn, the joint moved, and the ticks rise (or fall) with the value."""
     position = profile.position
     seam = f"the encoder seam ({position.max_tick} -> {position.min_tick})"
-    for step, ticks in points:
-        if not position.min_tick <= ticks <= position.max_tick:
-            raise fail(f"it read {ticks} ticks at {step.target}, outside the {profile.name}'s positions "
+    for step, reading in points:
+        if not position.min_tick <= reading <= position.max_tick:
+            raise fail(f"it read {reading} ticks at {step.target}, outside the {profile.name}'s positions "
                        f"{position.min_tick}..{position.max_tick}: the travel crosses {seam} and the servo counts "
                        f"on past it; {SEAM_ADVICE}")
     if ends[0] == ends[1]:
@@ -350,7 +350,7 @@ def _check_readings(points: list[tuple[Step, int]], ends: tuple[int, int], profi
                "another order than asked? Calibrate again, moving it to each point as it is named")
 
 
-def _monotonic(steps: list[float]) -> bool:
+def _monotonic(steps: Sequence[float]) -> bool:
     return all(d > 0 for d in steps) or all(d < 0 for d in steps)
 
 

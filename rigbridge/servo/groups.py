@@ -1,10 +1,10 @@
 """Group transfers of the Dynamixel backend: sync, fast sync and bulk reads and writes.
 
-A mixin of DynamixelBus (it uses the bus's lock, counters, port, SDK packet handler and error
-mapping). Group reads send the SDK's own request packets and collect the status packets with
-the SDK's ``readRx``/``fastSyncReadRx`` here rather than in the SDK's group classes, which
-drop every status error byte: that is how an Alert bit in a sync read is seen. This is the
-per-cycle path of a rig: kept lean, with plans worked out once per (item, ids).
+Group reads send the SDK's own request packets and collect the status packets with the SDK's
+``readRx``/``fastSyncReadRx`` here rather than in the SDK's group classes, which drop every
+status error byte: that is how an Alert bit in a sync read is seen. This is the per-cycle path
+of a rig (a Sync Write of Goal Position, a Sync Read of Present Position): kept lean, with
+plans worked out once per (item, ids).
 """
 
 from __future__ import annotations
@@ -25,12 +25,18 @@ from dynamixel_sdk import (
 
 from rigbridge.errors import BusError, ServoTimeout
 from rigbridge.firmware_profiles import ControlItem
+from rigbridge.servo.registers import Registers
+from rigbridge.servo.transactor import Transactor
 
 LOG = logging.getLogger("rigbridge.servo")
 
+Unpack = Callable[[list[int]], int]  # status bytes -> decoded value
+Pack = Callable[[int], list[int] | None]  # decoded value -> bytes to send (None: does not fit)
+Blocks = dict[int, list[int]]  # servo id -> the data bytes of its status packet
+
 
 @dataclass(frozen=True)
-class _SyncPlan:
+class _SyncReadPlan:
     """A sync read worked out once: the item, the SDK group that sends it, what may be used."""
 
     item: ControlItem
@@ -41,16 +47,35 @@ class _SyncPlan:
     lacks_fast: int | None  # the first servo whose profile has no Fast Sync Read
     what: str
     fast_what: str
-    unpack: Callable[[list[int]], int]  # status bytes -> decoded value
-    pack: Callable[[int], list[int] | None]  # decoded value -> bytes to send (None: does not fit)
+    unpack: Unpack
 
-    @property
-    def write_what(self) -> str:
-        return self.what.replace("SYNC READ", "SYNC WRITE", 1)
+
+@dataclass(frozen=True)
+class _SyncWritePlan:
+    """A sync write worked out once: where the item is on every servo, and its encoding."""
+
+    item: ControlItem
+    address: int
+    size: int
+    what: str
+    pack: Pack
 
 
 class GroupTransfers:
-    """Sync/bulk reads and writes for DynamixelBus."""
+    """Sync and bulk reads and writes through ``link``; items are found by ``registers``, which
+    also reads and writes one by one where a group instruction does not exist."""
+
+    def __init__(self, link: Transactor, registers: Registers):
+        self.link = link
+        self.registers = registers
+        self.fast_sync_read: bool | None = None  # None until probed; then whether it works here
+        self._read_plans: dict[tuple[str, tuple[int, ...]], _SyncReadPlan] = {}
+        self._write_plans: dict[tuple[str, tuple[int, ...]], _SyncWritePlan] = {}
+        registers.on_new_profiles.append(self._forget_plans)
+
+    def _forget_plans(self) -> None:
+        self._read_plans.clear()
+        self._write_plans.clear()
 
     # ---- group reads -----------------------------------------------------------------------
 
@@ -66,13 +91,16 @@ class GroupTransfers:
         ids = tuple(dict.fromkeys(ids))
         if not ids:
             return {}
-        plan = self._read_plan(name, ids)
+        plan = self._read_plans.get((name, ids))
+        if plan is None or plan.group.port is not self.link.port:
+            plan = self._read_plan(name, ids)
         if not plan.sync:
-            self.counters["sync_read_fallbacks"] += 1
-            return {i: self.read(name, i) for i in ids}
+            self.link.counters["sync_read_fallbacks"] += 1
+            return {i: int(self.registers.read(name, i)) for i in ids}
         if fast and plan.lacks_fast is not None:
-            raise BusError(f"{plan.fast_what}: servo {plan.lacks_fast} ({self.models[plan.lacks_fast].name}) has no "
-                           "Fast Sync Read", plan.lacks_fast, plan.fast_what)
+            model = self.link.models[plan.lacks_fast].name
+            raise BusError(f"{plan.fast_what}: servo {plan.lacks_fast} ({model}) has no Fast Sync Read",
+                           plan.lacks_fast, plan.fast_what)
         blocks = None
         if fast or (fast is None and plan.lacks_fast is None and self.fast_sync_read is not False):
             probing = fast is None and self.fast_sync_read is None
@@ -83,40 +111,39 @@ class GroupTransfers:
                     raise
                 # Unsupported, or a servo is missing? Only a Sync Read that works says which.
                 blocks = self._group_read(plan.what, plan.group.txPacket, plan.expect)
-                self.counters["sync_reads"] += 1
+                self.link.counters["sync_reads"] += 1
                 self._fast_verdict(False, plan.what)
             else:
                 if probing:
                     self._fast_verdict(True, plan.what)
-                self.counters["fast_sync_reads"] += 1
+                self.link.counters["fast_sync_reads"] += 1
         if blocks is None:
             blocks = self._group_read(plan.what, plan.group.txPacket, plan.expect)
-            self.counters["sync_reads"] += 1
+            self.link.counters["sync_reads"] += 1
         unpack = plan.unpack
         return {i: unpack(blocks[i]) for i in ids}
 
-    def _read_plan(self, name: str, ids: tuple[int, ...]) -> _SyncPlan:
-        """What a sync read of this item from these servos needs, worked out once."""
-        plan = self._plans.get((name, ids))
-        if plan is None or plan.group.port is not self.port:
-            item = self._common_item(name, list(ids))
-            profiles = [self.models[i] for i in ids]
-            group = GroupSyncRead(self.port, self.packets, item.address, item.size)
-            for i in ids:
-                group.addParam(i)
-            plan = _SyncPlan(item, ids, group, [(i, item.size) for i in ids],
-                             self.protocol == 2 and all(p.features.sync_read for p in profiles),
+    def _read_plan(self, name: str, ids: tuple[int, ...]) -> _SyncReadPlan:
+        """What a sync read of this item from these servos needs (made again for a new port)."""
+        link = self.link
+        item = self._common_item(name, ids)
+        profiles = [link.models[i] for i in ids]
+        group = GroupSyncRead(link.port, link.packets, item.address, item.size)
+        for i in ids:
+            group.addParam(i)
+        plan = _SyncReadPlan(item, ids, group, [(i, item.size) for i in ids],
+                             link.protocol == 2 and all(p.features.sync_read for p in profiles),
                              next((i for i, p in zip(ids, profiles) if not p.features.fast_sync_read), None),
-                             f"SYNC READ {name}", f"FAST SYNC READ {name}", *_codec(item))
-            self._plans[name, ids] = plan
+                             f"SYNC READ {name}", f"FAST SYNC READ {name}", _codec(item)[0])
+        self._read_plans[name, ids] = plan
         return plan
 
     def _fast_verdict(self, works: bool, what: str) -> None:
         self.fast_sync_read = works
-        self.counters["fast_sync_read_probes"] += 1
+        self.link.counters["fast_sync_read_probes"] += 1
         if not works:
-            self.counters["fast_sync_read_fallbacks"] += 1
-            LOG.info("%s: Fast Sync Read got no valid answer on %s; using Sync Read on this bus", what, self.spec)
+            self.link.counters["fast_sync_read_fallbacks"] += 1
+            LOG.info("%s: Fast Sync Read got no valid answer on %s; using Sync Read on this bus", what, self.link.spec)
 
     def bulk_read(self, requests: Sequence[tuple[int, str]]) -> dict[tuple[int, str], int]:
         """Items of several servos, of any models, in one transaction (Protocol 2.0 Bulk Read).
@@ -125,40 +152,44 @@ class GroupTransfers:
         span. Where there is no Bulk Read (Protocol 1.0, a profile without it) they are read
         one by one. A missing servo is named as in ``sync_read``.
         """
+        link, registers = self.link, self.registers
         requests = list(dict.fromkeys(requests))
         if not requests:
             return {}
-        items = {(i, name): self.item(name, i) for i, name in requests}
+        items = {(i, name): registers.item(name, i) for i, name in requests}
         spans: dict[int, list[int]] = {}  # id -> [start, end)
         for (i, _), item in items.items():
             span = spans.setdefault(i, [item.address, item.end])
             span[0], span[1] = min(span[0], item.address), max(span[1], item.end)
-        if self.protocol != 2 or not all(self.models[i].features.bulk_read for i in spans):
-            self.counters["bulk_read_fallbacks"] += 1
-            return {(i, name): self.read(name, i) for i, name in requests}
-        group = GroupBulkRead(self.port, self.packets)
+        if link.protocol != 2 or not all(link.models[i].features.bulk_read for i in spans):
+            link.counters["bulk_read_fallbacks"] += 1
+            return {(i, name): int(registers.read(name, i)) for i, name in requests}
+        group = GroupBulkRead(link.port, link.packets)
         for i, (start, end) in spans.items():
             group.addParam(i, start, end - start)
         blocks = self._group_read("BULK READ", group.txPacket, [(i, end - start) for i, (start, end) in spans.items()])
-        self.counters["bulk_reads"] += 1
+        link.counters["bulk_reads"] += 1
         out = {}
         for (i, name), item in items.items():
             at = item.address - spans[i][0]
             out[i, name] = item.decode(int.from_bytes(bytes(blocks[i][at:at + item.size]), "little"))
         return out
 
-    def _group_read(self, what: str, send: Callable[[], int], expect: list[tuple[int, int]]) -> dict[int, list]:
+    def _group_read(self, what: str, send: Callable[[], int], expect: list[tuple[int, int]]) -> Blocks:
         """Send a group read (the SDK's packet), then collect each servo's status packet with
         the SDK's ``readRx``, keeping the error bytes the SDK's group classes drop."""
-        if self.return_levels:
+        if self.registers.return_levels:
             for i, _ in expect:
-                self._check_answers(i, what)
-        with self.lock:
-            self._check_open()
-            read_rx, port, counters = self.packets.readRx, self.port, self.counters
-            for attempt in range(self.retries + 1):
+                self.registers.check_answers(i, what)
+        link = self.link
+        with link.lock:
+            link.check_open()
+            read_rx, port, counters, alerts = link.packets.readRx, link.port, link.counters, link.alerts
+            for attempt in range(link.retries + 1):
                 counters["sent"] += 1
-                blocks, troubled, failed = {}, [], None
+                blocks: Blocks = {}
+                troubled: list[tuple[int, int]] = []
+                failed: int | None = None
                 try:  # the happy path without a context manager: it runs every cycle
                     result = send()
                     if result == COMM_SUCCESS:
@@ -168,58 +199,63 @@ class GroupTransfers:
                                 failed = i
                                 break
                             blocks[i] = data
-                            if error or self.alerts:
+                            if error or alerts:
                                 troubled.append((i, error))
                 except BaseException:
-                    with self._sdk(what):  # resets is_using; a failing port becomes a PortError
+                    with link.sdk(what):  # resets is_using; a failing port becomes a PortError
                         raise
                 port.is_using = False
                 if result == COMM_SUCCESS:
                     for i, error in troubled:
-                        self._check_status(what, i, error)
+                        link.check_status(what, i, error)
                     return blocks
-                self._count_failure(result, attempt < self.retries)
+                link.count_failure(result, attempt < link.retries)
             raise self._group_failure(what, [i for i, _ in expect], failed, result)
 
-    def _fast_read(self, plan: _SyncPlan, probe: bool = False) -> dict[int, list]:
+    def _fast_read(self, plan: _SyncReadPlan, probe: bool = False) -> Blocks:
         """Fast Sync Read: one status packet, ID 0xFE, holding [error, id, data, crc] per servo.
         A probe is one try."""
         ids, size, what = plan.ids, plan.item.size, plan.fast_what
-        if self.return_levels:
+        if self.registers.return_levels:
             for i in ids:
-                self._check_answers(i, what)
-        segment, retries = size + 4, 0 if probe else self.retries
-        with self.lock:
-            self._check_open()
+                self.registers.check_answers(i, what)
+        link = self.link
+        segment, retries = size + 4, 0 if probe else link.retries
+        with link.lock:
+            link.check_open()
+            alerts = link.alerts
             for attempt in range(retries + 1):
-                self.counters["sent"] += 1
-                with self._sdk(what):
+                link.counters["sent"] += 1
+                with link.sdk(what):
                     result = plan.group.fastSyncReadTxPacket()
                     if result == COMM_SUCCESS:
-                        raw, result, _ = self.packets.fastSyncReadRx(self.port, BROADCAST_ID, segment * len(ids))
+                        raw, result, _ = link.packets.fastSyncReadRx(link.port, BROADCAST_ID, segment * len(ids))
                 if result == COMM_SUCCESS:
                     entries = {raw[k + 1]: (raw[k], raw[k + 2:k + 2 + size]) for k in range(0, len(raw), segment)
                                if len(raw) >= k + segment}
                     if set(entries) == set(ids):
                         for i in ids:
-                            self._check_status(what, i, entries[i][0])
+                            error = entries[i][0]
+                            if error or alerts:  # else there is nothing to check: skipped, every cycle
+                                link.check_status(what, i, error)
                         return {i: entries[i][1] for i in ids}
                     result = COMM_RX_TIMEOUT if len(entries) < len(ids) else COMM_RX_CORRUPT
-                self._count_failure(result, attempt < retries)
+                link.count_failure(result, attempt < retries)
             if probe:
-                raise self._comm_error(what, None, result, 0)  # no pings: the Sync Read that follows tells
+                raise link.comm_error(what, None, result, 0)  # no pings: the Sync Read that follows tells
             raise self._group_failure(what, list(ids), None, result)
 
     def _group_failure(self, what: str, ids: list[int], failed: int | None, result: int) -> BusError:
         """Name the servo a group read lost: the first that does not answer a ping."""
-        self.counters["group_read_failures"] += 1
+        link = self.link
+        link.counters["group_read_failures"] += 1
         for i in ids:
             try:
-                self._transact("PING", i, lambda i=i: self.packets.ping(self.port, i))
+                link.ping(i)
             except ServoTimeout:
-                return ServoTimeout(f"{what} failed: servo {i} does not answer on {self.spec} "
+                return ServoTimeout(f"{what} failed: servo {i} does not answer on {link.spec} "
                                     "(check its power, cable, ID and baud rate)", i, what)
-        return self._comm_error(what, failed, result)
+        return link.comm_error(what, failed, result)
 
     # ---- group writes ----------------------------------------------------------------------
 
@@ -227,27 +263,36 @@ class GroupTransfers:
         """One register of many servos in one packet; no servo answers a sync write."""
         if not values:
             return
-        plan = self._read_plan(name, tuple(values))
-        item, pack = plan.item, plan.pack
+        ids = tuple(values)
+        plan = self._write_plans.get((name, ids)) or self._write_plan(name, ids)
+        pack = plan.pack
         param: list[int] = []  # [id, data...] per servo: the SDK's Sync Write parameters
         for i, value in values.items():
             data = pack(int(value))
             if data is None:
-                data = self._encode(item, int(value), i)  # raises the error that names the servo
+                data = self.registers.encode(plan.item, int(value), i)  # raises the error that names the servo
             param.append(i)
             param += data
-        with self.lock:
-            if self.closed:
-                self._check_open()
-            self.counters["sent"] += 1
+        link = self.link
+        with link.lock:
+            if link.closed:
+                link.check_open()
+            link.counters["sent"] += 1
+            port = link.port
             try:
-                result = self.packets.syncWriteTxOnly(self.port, item.address, item.size, param, len(param))
+                result = link.packets.syncWriteTxOnly(port, plan.address, plan.size, param, len(param))
             except BaseException:
-                with self._sdk(plan.write_what):  # turns a failing port into a PortError
+                with link.sdk(plan.what):  # turns a failing port into a PortError
                     raise
-            self.port.is_using = False
+            port.is_using = False
         if result != COMM_SUCCESS:
-            raise self._comm_error(plan.write_what, None, result)
+            raise link.comm_error(plan.what, None, result)
+
+    def _write_plan(self, name: str, ids: tuple[int, ...]) -> _SyncWritePlan:
+        item = self._common_item(name, ids)
+        plan = _SyncWritePlan(item, item.address, item.size, f"SYNC WRITE {name}", _codec(item)[1])
+        self._write_plans[name, ids] = plan
+        return plan
 
     def bulk_write(self, values: Mapping[tuple[int, str], int]) -> None:
         """Items of several servos, of any models, in one packet per round (Bulk Write).
@@ -256,59 +301,59 @@ class GroupTransfers:
         block per round, each round one packet. Protocol 1.0 has no Bulk Write: each item is
         written on its own (and answered).
         """
-        if self.protocol != 2:
-            self.counters["bulk_write_fallbacks"] += 1
+        link, registers = self.link, self.registers
+        if link.protocol != 2:
+            link.counters["bulk_write_fallbacks"] += 1
             for (i, name), value in values.items():
-                self.write(name, i, value)
+                registers.write(name, i, value)
             return
-        items = {key: self.item(key[1], key[0]) for key in values}
+        items = {key: registers.item(key[1], key[0]) for key in values}
         blocks: dict[int, list[tuple[int, list[int]]]] = {}  # id -> [(address, bytes)], by address
         for (i, name), item in sorted(items.items(), key=lambda kv: (kv[0][0], kv[1].address)):
-            data = self._encode(item, int(values[i, name]), i)
+            data = registers.encode(item, int(values[i, name]), i)
             runs = blocks.setdefault(i, [])
             if runs and runs[-1][0] + len(runs[-1][1]) == item.address:
                 runs[-1][1].extend(data)
             else:
                 runs.append((item.address, data))
-        with self.lock:
-            self._check_open()
+        with link.lock:
+            link.check_open()
             while blocks:
-                group = GroupBulkWrite(self.port, self.packets)
+                group = GroupBulkWrite(link.port, link.packets)
                 for i in list(blocks):
                     address, data = blocks[i].pop(0)
                     group.addParam(i, address, len(data), data)
                     if not blocks[i]:
                         del blocks[i]
-                self.counters["sent"] += 1
-                with self._sdk("BULK WRITE"):
+                link.counters["sent"] += 1
+                with link.sdk("BULK WRITE"):
                     result = group.txPacket()
                 if result != COMM_SUCCESS:
-                    raise self._comm_error("BULK WRITE", None, result)
-                self.counters["bulk_writes"] += 1
+                    raise link.comm_error("BULK WRITE", None, result)
+                link.counters["bulk_writes"] += 1
 
-    def _common_item(self, name: str, ids: list[int]) -> ControlItem:
-        items = {i: self.item(name, i) for i in ids}
+    def _common_item(self, name: str, ids: Iterable[int]) -> ControlItem:
+        items = {i: self.registers.item(name, i) for i in ids}
         places = {(it.address, it.size) for it in items.values()}
         if len(places) != 1:
-            raise BusError(f"{name} is not at one address on servos {ids}: use a bulk read or write")
+            raise BusError(f"{name} is not at one address on servos {list(items)}: use a bulk read or write")
         return next(iter(items.values()))
 
 
-
-def _codec(item: ControlItem) -> tuple[Callable[[list[int]], int], Callable[[int], list[int] | None]]:
+def _codec(item: ControlItem) -> tuple[Unpack, Pack]:
     """Quick equivalents of ``item.decode``/``item.encode`` on bytes, for the per-cycle path."""
     size, signed = item.size, item.encoding == "twos_complement"
     if item.encoding not in ("unsigned", "twos_complement"):
-        def unpack(data: list[int]) -> int:
+        def decode(data: list[int]) -> int:
             return item.decode(int.from_bytes(bytes(data), "little"))
 
-        def pack(value: int) -> list[int] | None:
+        def encode(value: int) -> list[int] | None:
             try:
                 return list(item.encode(value).to_bytes(size, "little"))
             except ValueError:
                 return None
 
-        return unpack, pack
+        return decode, encode
     bits = 8 * size
     low, high = (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if signed else (0, (1 << bits) - 1)
     mask = (1 << bits) - 1

@@ -20,6 +20,13 @@ class UrlPortHandler(PortHandler):
     """PortHandler whose port name may be any pyserial URL (device paths still work, opened
     exclusively so that a second program gets a clear "busy" instead of garbled packets)."""
 
+    # Set by the SDK's PortHandler, declared here for the type checker (the SDK has no types).
+    port_name: str
+    baudrate: int
+    is_open: bool
+    ser: serial.Serial | None
+    tx_time_per_byte: float
+
     def setupPort(self, cflag_baud: int) -> bool:
         if self.is_open and self.ser is not None and self.ser.is_open and self.ser.port == self.port_name:
             self.ser.baudrate = self.baudrate  # a new rate on the open port, not a new port

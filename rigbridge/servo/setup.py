@@ -13,9 +13,14 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from rigbridge.errors import BusError, ServoRangeError
 from rigbridge.firmware_profiles import ControlItem, Profile
+
+if TYPE_CHECKING:  # not imported for the constants: rigbridge.rig uses them without the SDK
+    from rigbridge.servo.registers import Registers
+    from rigbridge.servo.transactor import Transactor
 
 LOG = logging.getLogger("rigbridge.servo")
 ANGLE_LIMITS = "angle_limits"  # Profile.mode_select of AX-style servos: wheel mode when both limits are 0
@@ -31,11 +36,12 @@ def position_limit_names(profile: Profile) -> tuple[str, str]:
 
 
 class SetupHelpers:
-    """Mixed into DynamixelBus, whose ``profile``, ``read``, ``write`` and ``torque`` it uses."""
+    """The set-up helpers of a DynamixelBus: they read and write through ``registers`` and
+    leave torque off for a servo that ``link`` knows to report a hardware error."""
 
-    protocol: int
-    alerts: dict[int, list[str]]
-    # and, from DynamixelBus: profile(id), read(name, id), write(name, id, value), torque(id, on)
+    def __init__(self, link: Transactor, registers: Registers):
+        self.link = link
+        self.registers = registers
 
     # ---- the helpers -----------------------------------------------------------------------
 
@@ -56,7 +62,7 @@ class SetupHelpers:
         """Operating Mode by name: a kind of the profile ("position", "extended_position",
         "velocity", ...) or the e-Manual's name ("Extended Position Control Mode", "Wheel Mode").
         AX-12A: wheel mode is both angle limits at 0; joint mode then opens them to 0 ~ 1023."""
-        profile = self.profile(servo_id)
+        profile = self.registers.profile(servo_id)
         kind = profile.mode_names.get(mode, mode)
         if kind not in profile.modes:
             names = ", ".join(f"{k!r}" for k in profile.modes)
@@ -64,7 +70,8 @@ class SetupHelpers:
         if profile.mode_select == ANGLE_LIMITS:
             if kind == "velocity":
                 return self._set(servo_id, {"CW Angle Limit": 0, "CCW Angle Limit": 0})
-            if self.read("CW Angle Limit", servo_id) == 0 and self.read("CCW Angle Limit", servo_id) == 0:
+            read = self.registers.read
+            if read("CW Angle Limit", servo_id) == 0 and read("CCW Angle Limit", servo_id) == 0:
                 return self._set(servo_id, {"CW Angle Limit": profile.position.min_tick,
                                             "CCW Angle Limit": profile.position.max_tick})
             return []
@@ -75,7 +82,7 @@ class SetupHelpers:
         """Drive Mode: a time-based profile (Profile Velocity/Acceleration in ms instead of
         speeds) and/or the reverse direction (Present and Goal Position count the other way).
         Other bits are kept."""
-        value = int(self.read(self._item_of(servo_id, "Drive Mode").name, servo_id))
+        value = int(self.registers.read(self._item_of(servo_id, "Drive Mode").name, servo_id))
         value = (value & ~(DRIVE_REVERSE | DRIVE_TIME_BASED)) | (DRIVE_REVERSE if reverse else 0) \
             | (DRIVE_TIME_BASED if time_based else 0)
         return self._set(servo_id, {"Drive Mode": value})
@@ -90,7 +97,7 @@ class SetupHelpers:
     def set_position_limits(self, servo_id: int, low: int, high: int) -> list[str]:
         """The position range in ticks (Min/Max Position Limit; CW/CCW Angle Limit on AX-12A and
         XL-320). On the X series it holds in Position Control Mode only."""
-        profile = self.profile(servo_id)
+        profile = self.registers.profile(servo_id)
         if low > high:
             raise BusError(f"servo {servo_id}: position limits {low} > {high}: give (low, high)", servo_id)
         if profile.mode_select == ANGLE_LIMITS and low == high == 0:
@@ -104,50 +111,53 @@ class SetupHelpers:
         item = self._item_of(servo_id, "Bus Watchdog")
         value = 0 if ms <= 0 else max(1, round(ms / item.scale))
         notes = []
-        if self.read(item.name, servo_id) == WATCHDOG_TRIPPED:
-            self.write(item.name, servo_id, 0)
+        if self.registers.read(item.name, servo_id) == WATCHDOG_TRIPPED:
+            self.registers.write(item.name, servo_id, 0)
             notes.append(f"servo {servo_id}: the Bus Watchdog had stopped the motor (-1); cleared")
             LOG.info(notes[-1])
         return notes + self._set(servo_id, {item.name: value}, {item.name: f"{ms:g} ms"})
 
     # ---- how they write --------------------------------------------------------------------
 
+    def _torque(self, servo_id: int, on: bool) -> None:
+        self.registers.write("Torque Enable", servo_id, int(on))
+
     def _item_of(self, servo_id: int, name: str) -> ControlItem:
-        profile = self.profile(servo_id)
+        profile = self.registers.profile(servo_id)
         if not profile.has(name):
             raise BusError(f"servo {servo_id} ({profile.name}) has no {name}", servo_id)
         return profile.item(name)
 
     def _set(self, servo_id: int, values: Mapping[str, int], shown: Mapping[str, str] | None = None) -> list[str]:
         """Write items (EEPROM ones only if they change, with the torque dance); return notes."""
-        profile = self.profile(servo_id)
+        profile = self.registers.profile(servo_id)
         items = {name: self._item_of(servo_id, name) for name in values}
         for name, item in items.items():
             _check_range(servo_id, item, values[name], (shown or {}).get(name))
-        eeprom = {n: v for n, v in values.items() if items[n].eeprom and self.read(n, servo_id) != v}
+        eeprom = {n: v for n, v in values.items() if items[n].eeprom and self.registers.read(n, servo_id) != v}
         notes = self._write_eeprom(servo_id, eeprom, profile) if eeprom else []
         for name, value in values.items():
             if not items[name].eeprom:
-                self.write(name, servo_id, value)
+                self.registers.write(name, servo_id, value)
         return notes
 
     def _write_eeprom(self, servo_id: int, values: Mapping[str, int], profile: Profile) -> list[str]:
-        if profile.protocol != 2 or not self.read("Torque Enable", servo_id):
+        if profile.protocol != 2 or not self.registers.read("Torque Enable", servo_id):
             for name, value in values.items():
-                self.write(name, servo_id, value)
+                self.registers.write(name, servo_id, value)
             return []
         what = f"{', '.join(values)} (EEPROM)"
-        self.torque(servo_id, False)
+        self._torque(servo_id, False)
         try:
             for name, value in values.items():
-                self.write(name, servo_id, value)
+                self.registers.write(name, servo_id, value)
         finally:
-            trouble = self.alerts.get(servo_id)
+            trouble = self.link.alerts.get(servo_id)
             if trouble:
                 note = (f"servo {servo_id}: torque turned off to write {what} and left off: it reports "
                         f"{', '.join(trouble)}")
             else:
-                self.torque(servo_id, True)
+                self._torque(servo_id, True)
                 note = f"servo {servo_id}: torque turned off to write {what}, then back on"
             LOG.warning(note)
         return [note]

@@ -3,8 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING, Any
 
 import pytest
+
+if TYPE_CHECKING:
+    from rigbridge.rig.clock import Clock
+    from rigbridge.servo.bus import ServoBus
+    from rigbridge.sim import ManualClock, VirtualBus
+    from rigbridge.testing.clock import SteppedClock
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -29,49 +36,42 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 
 
 @pytest.fixture
-def manual_clock():
+def manual_clock() -> ManualClock:
     from rigbridge.sim import ManualClock
 
     return ManualClock()
 
 
 @pytest.fixture
-def virtual_rig(manual_clock) -> Iterator[Callable]:
+def virtual_rig(manual_clock: ManualClock) -> Iterator[Callable[..., VirtualBus]]:
     """``virtual_rig(name_or_path, **options)`` -> VirtualBus on the test's manual clock."""
     from rigbridge.sim import load_rig
 
-    def build(name: str = "knee", **options):
+    def build(name: str = "knee", **options: Any) -> VirtualBus:
         return load_rig(name).build(clock=manual_clock, **options)
 
     yield build
 
 
 @pytest.fixture
-def virtual_rig_bus(request: pytest.FixtureRequest, virtual_rig) -> Iterator[Callable]:
+def virtual_rig_bus(virtual_rig: Callable[..., VirtualBus]) -> Iterator[Callable[..., ServoBus]]:
     """``virtual_rig_bus("knee", **options)`` -> an open DynamixelBus on that virtual rig, on the
     test's manual clock, in-process through the real SDK (``.virtual`` is the VirtualBus)."""
-    from rigbridge.servo.dynamixel import DynamixelBus
-    from rigbridge.sim import publish
-    from rigbridge.sim.transports.inprocess import unpublish
+    from rigbridge.servo.virtual import open_virtual
 
-    opened = []
+    opened: list[ServoBus] = []
 
-    def open_rig_bus(name: str = "knee", **options):
-        virtual = virtual_rig(name, **options)
-        url = publish(virtual)
-        bus = DynamixelBus(url, baud=virtual.servos[0].baud_bps, display=f"virtual {name}")
-        bus.virtual = virtual
-        opened.append((bus, url))
-        return bus
+    def open_rig_bus(name: str = "knee", **options: Any) -> ServoBus:
+        opened.append(open_virtual(virtual_rig(name, **options), display=f"virtual {name}"))
+        return opened[-1]
 
     yield open_rig_bus
-    for bus, url in opened:
-        bus.close()
-        unpublish(url)
+    for bus in opened:
+        bus.close()  # and the virtual rig is unpublished
 
 
 @pytest.fixture
-def rig_clock(request: pytest.FixtureRequest, manual_clock):
+def rig_clock(request: pytest.FixtureRequest, manual_clock: ManualClock) -> Clock:
     """The clock for a Rig on ``servo_bus``: stepped on the virtual knee, real time with --bus."""
     if request.config.getoption("--bus"):
         from rigbridge.rig.clock import SystemClock
@@ -83,7 +83,7 @@ def rig_clock(request: pytest.FixtureRequest, manual_clock):
 
 
 @pytest.fixture
-def stepped_clock(manual_clock):
+def stepped_clock(manual_clock: ManualClock) -> SteppedClock:
     """A rig clock whose sleeps advance the virtual servos' clock (rigbridge.testing.clock)."""
     from rigbridge.testing.clock import SteppedClock
 
@@ -91,22 +91,16 @@ def stepped_clock(manual_clock):
 
 
 @pytest.fixture
-def servo_bus(request: pytest.FixtureRequest, virtual_rig) -> Iterator:
+def servo_bus(request: pytest.FixtureRequest, virtual_rig: Callable[..., VirtualBus]) -> Iterator[ServoBus]:
     """An open ServoBus: real servos with ``--bus PORT``, else the virtual knee (``.virtual``)."""
-    from rigbridge.servo.bus import open_bus
-
     spec = request.config.getoption("--bus")
     if spec:
+        from rigbridge.servo.bus import open_bus
+
         bus = open_bus(spec, baud=request.config.getoption("--baud"))
     else:
-        from rigbridge.servo.dynamixel import DynamixelBus
-        from rigbridge.sim import publish
-        from rigbridge.sim.transports.inprocess import unpublish
+        from rigbridge.servo.virtual import open_virtual
 
-        virtual = virtual_rig("knee")
-        url = publish(virtual)
-        bus = DynamixelBus(url, baud=virtual.servos[0].baud_bps, display="virtual knee")
-        bus.virtual = virtual
-        request.addfinalizer(lambda: unpublish(url))
+        bus = open_virtual(virtual_rig("knee"), display="virtual knee")
     yield bus
     bus.close()

@@ -73,7 +73,7 @@ def calibrate(name: str, bus: ServoBus, truth: Truth | None = None, servos: dict
 
 
 def assert_same_calibration(got: Calibration, expected: Calibration) -> None:
-    assert (got.body, got.bus, got.passive) == (expected.body, expected.bus, expected.passive)
+    assert (got.body_name, got.bus, got.passive) == (expected.body_name, expected.bus, expected.passive)
     assert [(s.dof, s.servo_id, s.model) for s in got.servos] == [(s.dof, s.servo_id, s.model) for s in expected.servos]
     for mine, theirs in zip(got.servos, expected.servos):
         assert not mine.is_curve, mine.dof

@@ -251,8 +251,6 @@ def test_bus_watchdog_stops_a_silent_bus_and_is_cleared(knee):
         knee.write("Goal Position", 1, 2100)  # Goal items are refused until it is cleared
     assert knee.set_watchdog(1, 0) == ["servo 1: the Bus Watchdog had stopped the motor (-1); cleared"]
     knee.write("Goal Position", 1, 2100)
-    with pytest.raises(BusError, match=r"^servo 1 \(XL430-W250-T\) has no Moving Speed$"):
-        knee._item_of(1, "Moving Speed")
 
 
 def test_set_up_helpers_use_each_models_own_items(connect):
@@ -333,6 +331,8 @@ def test_protocol_1_servos_on_their_own_bus(connect):
     assert bus.read("Present Speed", 1) == -100
     bus.set_operating_mode(1, "Joint Mode")
     assert (bus.read("CW Angle Limit", 1), bus.read("CCW Angle Limit", 1)) == (0, 1023)
+    with pytest.raises(BusError, match=r"^servo 1 \(AX-12A\) has no Drive Mode$"):
+        bus.set_drive_mode(1, time_based=True, reverse=False)
     # No Sync Read, Bulk Read or Bulk Write on an AX-12A: the bus reads and writes one by one.
     bus.sync_write("Goal Position", {1: 600, 2: 400})  # Sync Write exists in Protocol 1.0
     settle(bus)

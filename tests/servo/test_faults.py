@@ -153,3 +153,15 @@ def test_a_port_failure_is_a_port_error_and_the_port_is_not_left_busy(knee, monk
     knee.sync_write("LED", {1: 1, 2: 1})
     settle(knee)
     assert knee.sync_read("LED", [1, 2]) == {1: 1, 2: 1}
+
+
+def test_a_port_failure_in_a_sync_write_names_the_write(knee, monkeypatch):
+    knee.scan(range(1, 4))
+
+    def broken(packet):
+        raise serial.SerialException("write failed: [Errno 5] Input/output error")
+
+    monkeypatch.setattr(knee.port, "writePort", broken)
+    with pytest.raises(PortError, match=r": the port failed during SYNC WRITE Goal Position: write failed"):
+        knee.sync_write("Goal Position", {1: 2048, 2: 2048})
+    assert knee.port.is_using is False
