@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from rigbridge.rig import RunStats
 
 
 class RigbridgeError(Exception):
@@ -59,6 +63,17 @@ class LimitError(RigbridgeError):
 
     Example: asking the knee for 130 degrees of flexion when its effective maximum is 120.
     The message names the Dof, the value asked for and the limit it broke.
+    """
+
+    stats: RunStats | None = None  # a refused play: the run up to the refusal
+
+
+class GuardError(RigbridgeError):
+    """The guard cannot prove a command safe, so it sends nothing.
+
+    Example: a calibration so coarse that no Goal Position tick of a servo reads back inside
+    its Dof's effective range; rounding inwards finds no tick, and the tick is refused rather
+    than sent outside.
     """
 
 
@@ -180,3 +195,4 @@ class RigFault(RigbridgeError):
         super().__init__(message)
         self.reason = reason
         self.servo_id = servo_id
+        self.stats: RunStats | None = None  # a run that stopped: the run up to the stop

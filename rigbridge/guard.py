@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rigbridge.calibration import Calibration
-from rigbridge.errors import LimitError
+from rigbridge.calibration import Calibration, ServoMap
+from rigbridge.errors import GuardError, LimitError
 from rigbridge.model import Body, CurveInput, Resolved
 
 LOG = logging.getLogger("rigbridge.guard")
@@ -47,6 +47,10 @@ SERVO_LIMIT = "servo position limit"
 PATH_TOLERANCE = 0.05  # deg or mm: how far a straight segment may sag outside a curved edge
 PATH_SAMPLE_STEP = 0.25  # deg or mm between the samples that check a segment
 MAX_PATH_SAMPLES = 64
+# Inward rounding moves a goal a tick at a time; a Modifier can move another Dof's limit as it
+# goes, so this bounds the rounds. A goal never needs more than a few ticks: more is a calibration
+# too coarse for the range, and the guard refuses.
+MAX_ROUNDING_STEPS = 8
 CHANGED = 1e-9  # what counts as the guard having moved a Dof that no servo drives
 
 
@@ -90,7 +94,8 @@ class Guard:
                  servo_limits: Mapping[int, tuple[int, int]] | None = None, keep: int = 10_000):
         self.body = body
         self.calibration = calibration
-        self.dt_s = 1.0 / rate_hz
+        self.dt_s = 0.0
+        self.set_rate(rate_hz)
         self.strict = strict
         self.counts: Counter[tuple[str, str]] = Counter()
         self.interventions: list[Intervention] = []
@@ -103,11 +108,13 @@ class Guard:
         self._coupling_of = {body.dof_index(c.driven): (body.dof_index(c.driver), c) for c in body.couplings}
         self._v_max = self._per_dof("max_velocity_per_s", velocity_limits)
         self._a_max = self._per_dof("max_acceleration_per_s2", acceleration_limits)
-        self._tick_bounds = {}
+        self._tick_bounds: dict[int, tuple[float, float, tuple[int, int] | None]] = {}
+        self._allowed_ticks: dict[int, tuple[int, int]] = {}
         for _, servo in self._maps:
             low, high = servo.range_ticks
             own = (servo_limits or {}).get(servo.servo_id)
             self._tick_bounds[servo.servo_id] = (low, high, own)
+            self._allowed_ticks[servo.servo_id] = self._allowed_range(servo, own)
         self._has_modifiers = bool(body.modifiers)
         self._static_lower = np.array([d.min for d in body.dofs])
         self._static_upper = np.array([d.max for d in body.dofs])
@@ -119,6 +126,28 @@ class Guard:
         self.last: np.ndarray | None = None  # values last sent
         self._last_target: np.ndarray | None = None  # the previous tick's limited target
         self._velocity = np.zeros(len(names))
+
+    def set_rate(self, rate_hz: float) -> None:
+        """Another control rate: every later ``step`` is one tick of ``1 / rate_hz`` seconds."""
+        if not rate_hz > 0:
+            raise ValueError(f"rate_hz must be positive, not {rate_hz}")
+        self.dt_s = 1.0 / rate_hz
+
+    def reached(self, requests: np.ndarray, by_param: np.ndarray | None = None) -> bool:
+        """Whether what was last sent is what the guard will keep sending for this request:
+        the command has gone out whole (to within the inward rounding of one tick)."""
+        if self.last is None:
+            return False
+        target = self._resolve(np.asarray(requests, dtype=float), clamp=True, by_param=by_param).values[0]
+        # Rounding inwards may leave a goal up to one tick (twice the step tolerance) short.
+        return bool(np.all(~np.isfinite(target) | (np.abs(target - self.last) <= 2 * self._noticeable + 1e-9)))
+
+    @property
+    def _sent_last(self) -> np.ndarray:
+        """The values last sent: where the next tick starts from."""
+        if self.last is None:
+            raise RuntimeError("Guard.start(values) must be called before the first step")
+        return self.last
 
     @property
     def step_tolerance(self) -> np.ndarray:
@@ -148,12 +177,11 @@ class Guard:
 
     def step(self, requests: np.ndarray, by_param: np.ndarray | None = None, t_s: float = 0.0) -> Command:
         """One control tick towards the requested posture (values or parameters per Dof)."""
-        if self.last is None:
-            raise RuntimeError("Guard.start(values) must be called before the first step")
+        last = self._sent_last
         asked = self._resolve(np.asarray(requests, dtype=float), by_param=by_param)
         target = self._limit(asked, np.asarray(requests, dtype=float), by_param, t_s)
         if target is None:  # no feasible range: stay where we are
-            return self._command(self.last, t_s, asked.values[0])
+            return self._command(last, t_s, asked.values[0])
         paced = self._pace(target, t_s)
         self._last_target = target
         safe = self._path(paced, t_s)
@@ -168,13 +196,13 @@ class Guard:
         if bool(asked.within_limits[0].all()):
             return asked.values[0]
         names = self.body.dof_names
-        for i in np.flatnonzero(~asked.within_limits[0]):
+        for i in np.flatnonzero(~asked.within_limits[0]).tolist():
             lo, hi, v = asked.lower[0, i], asked.upper[0, i], asked.values[0, i]
             if lo > hi:
                 message = f"{names[i]} has no feasible range at this posture (effective min {lo:g} > max {hi:g})"
                 if self.strict:
                     raise LimitError(message)
-                self._note(t_s, names[i], v, self.last[i], INFEASIBLE, message)
+                self._note(t_s, names[i], v, self._sent_last[i], INFEASIBLE, message)
                 return None
             if self.strict:
                 which, limit = ("maximum", hi) if v > hi else ("minimum", lo)
@@ -183,11 +211,11 @@ class Guard:
         clamped = self._resolve(requests, clamp=True, by_param=by_param)
         if not bool(clamped.feasible[0].all()):
             i = int(np.flatnonzero(~clamped.feasible[0])[0])
-            self._note(t_s, names[i], asked.values[0, i], self.last[i], INFEASIBLE,
+            self._note(t_s, names[i], asked.values[0, i], self._sent_last[i], INFEASIBLE,
                        "no feasible range once the Dofs it depends on were clamped")
             return None
         changed = np.abs(clamped.values[0] - asked.values[0]) > self._noticeable
-        for i in np.flatnonzero(changed):
+        for i in np.flatnonzero(changed).tolist():
             if i in self._coupling_of and self._follows_clamped_driver(i, clamped, changed):
                 continue
             high = asked.values[0, i] > clamped.values[0, i]
@@ -227,14 +255,14 @@ class Guard:
             reason = [r if own else d for r, d, own in zip(reason, driven_reason, independent)]
         held = ~independent & (np.abs(paced - target) > self._noticeable)
         names = self.body.dof_names
-        for i in np.flatnonzero(moved | held):
+        for i in np.flatnonzero(moved | held).tolist():
             self._note(t_s, names[i], asked[i], paced[i], reason[i])
         return np.where(independent | held, paced, target)
 
     def _paced(self, target: np.ndarray) -> tuple[np.ndarray, list[str]]:
         """Every Dof one tick from ``last`` towards ``target`` within its limits, and, per Dof,
         which limit held it back."""
-        dt, last = self.dt_s, self.last
+        dt, last = self.dt_s, self._sent_last
         v_max, a_max = self._v_max, self._a_max
         wanted = (target - last) / dt
         # Braking: no faster than a speed from which the Dof can still stop at the target, when
@@ -256,22 +284,23 @@ class Guard:
         """Stage 3: go only as far along last -> goal as a straight segment stays inside."""
         if not self._has_modifiers:  # a box of static ranges is convex: every segment stays in
             return goal
-        if self._segment_inside(self.last, goal):
+        last = self._sent_last
+        if self._segment_inside(last, goal):
             return goal
         # Walk the segment's samples, each clamped into the envelope, and take the furthest one
         # that a straight move from ``last`` reaches without leaving.
-        samples = self._samples(self.last, goal)
+        samples = self._samples(last, goal)
         clamped = self._resolve(samples, clamp=True).values
         lo, hi, best = 0, len(clamped) - 1, None
         while lo <= hi:
             mid = (lo + hi) // 2
-            if np.all(np.isfinite(clamped[mid])) and self._segment_inside(self.last, clamped[mid]):
+            if np.all(np.isfinite(clamped[mid])) and self._segment_inside(last, clamped[mid]):
                 best, lo = mid, mid + 1
             else:
                 hi = mid - 1
-        safe = self.last if best is None else clamped[best]
+        safe = last if best is None else clamped[best]
         names = self.body.dof_names
-        for i in np.flatnonzero(np.abs(safe - goal) > self._noticeable):
+        for i in np.flatnonzero(np.abs(safe - goal) > self._noticeable).tolist():
             self._note(t_s, names[i], goal[i], safe[i], PATH, "the straight move would leave the envelope")
         return safe
 
@@ -291,7 +320,6 @@ class Guard:
     def _command(self, values: np.ndarray, t_s: float, asked: np.ndarray) -> Command:
         """Stage 4: ticks, the calibrated and the servo's own clamps, rounding inwards."""
         goals: dict[int, int] = {}
-        sent = values.copy()
         names = self.body.dof_names
         for i, servo in self._maps:
             ticks = float(servo.to_ticks(values[i]))
@@ -306,32 +334,77 @@ class Guard:
                     self._note(t_s, names[i], values[i], float(servo.to_value(owned)), SERVO_LIMIT,
                                f"servo {servo.servo_id}'s limits {own[0]}..{own[1]}")
                 bounded = owned
-            goals[servo.servo_id] = min(max(round(bounded), math.ceil(low)), math.floor(high))
-        sent = self._round_inwards(goals, sent)
+            lowest, highest = self._allowed_ticks[servo.servo_id]
+            goals[servo.servo_id] = min(max(round(bounded), lowest), highest)
+        sent = self._round_inwards(goals, values)
         # The next tick starts from the value before rounding: starting from the rounded one
         # would lose a fraction of a tick every tick and run slow.
-        self.last, previous = values, self.last
-        self._velocity = (values - previous) / self.dt_s
+        previous = self.last
+        self.last = values
+        self._velocity = (values - previous) / self.dt_s if previous is not None else np.zeros_like(values)
         return Command(t_s, goals, sent, asked)
 
+    def _allowed_range(self, servo: ServoMap, own: tuple[int, int] | None) -> tuple[int, int]:
+        """The whole ticks a goal of this servo may take: inside the calibrated range and the
+        servo's own limits. None at all is a calibration that cannot be driven."""
+        low, high = servo.range_ticks
+        lowest, highest = math.ceil(low), math.floor(high)
+        if own is not None:
+            lowest, highest = max(lowest, own[0]), min(highest, own[1])
+        if lowest > highest:
+            raise GuardError(f"servo {servo.servo_id} ({servo.dof}): no whole tick lies inside both its calibrated "
+                             f"range {low:g}..{high:g} and its own limits {own}: nothing can be sent to it")
+        return lowest, highest
+
     def _round_inwards(self, goals: dict[int, int], values: np.ndarray) -> np.ndarray:
-        """Read the rounded goals back; a tick that lands outside the limits moves one inwards."""
-        for _ in range(4):
-            sent = values.copy()
-            for i, servo in self._maps:
-                sent[i] = float(servo.to_value(goals[servo.servo_id]))
-            if self._has_modifiers:
-                resolved = self._resolve(np.where(self._independent, sent, values))
-                lower, upper = resolved.lower[0], resolved.upper[0]
-            else:  # no Modifier: every range is the static one
-                lower, upper = self._static_lower, self._static_upper
+        """Move goals a tick at a time towards the inside until every goal, read back through
+        the calibration, lies inside the effective limits at the posture they make; return that
+        posture, computed from the final ticks. When no tick inside the allowed range does it,
+        raise GuardError: nothing is sent that the guard has not read back inside."""
+        for rounds in range(MAX_ROUNDING_STEPS + 1):
+            sent = self._read_back(goals, values)
+            lower, upper = self._limits_at(sent, values)
             outside = [(i, s) for i, s in self._maps if not lower[i] <= sent[i] <= upper[i]]
             if not outside:
                 return sent
             for i, servo in outside:
-                inward = 1 if sent[i] < lower[i] else -1  # in the Dof's value
-                goals[servo.servo_id] += inward * servo.direction
+                sid = servo.servo_id
+                wanted = 1.0 if sent[i] < lower[i] else -1.0  # which way the Dof's value must go
+                step = self._inward_tick(servo, goals[sid], wanted)
+                lowest, highest = self._allowed_ticks[sid]
+                if rounds == MAX_ROUNDING_STEPS or not lowest <= goals[sid] + step <= highest:
+                    raise GuardError(self._unroundable(i, servo, sent[i], lower[i], upper[i], goals[sid]))
+                goals[sid] += step
+        raise AssertionError("unreachable: the last round returns or raises")
+
+    def _read_back(self, goals: Mapping[int, int], values: np.ndarray) -> np.ndarray:
+        """The posture the goals stand for: each servo's Dof as its ticks read back."""
+        sent = values.copy()
+        for i, servo in self._maps:
+            sent[i] = float(servo.to_value(goals[servo.servo_id]))
         return sent
+
+    def _limits_at(self, sent: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every Dof's effective (lower, upper) limit at the posture the goals make."""
+        if not self._has_modifiers:  # no Modifier: every range is the static one
+            return self._static_lower, self._static_upper
+        resolved = self._resolve(np.where(self._independent, sent, values))
+        return resolved.lower[0], resolved.upper[0]
+
+    @staticmethod
+    def _inward_tick(servo: ServoMap, goal: int, wanted: float) -> int:
+        """+1 or -1: the tick step that moves the Dof's value the ``wanted`` way (a measured
+        curve may fall where the declared direction says it rises)."""
+        slope = float(servo.to_value(goal + 1)) - float(servo.to_value(goal))
+        return 1 if slope * wanted > 0 else -1
+
+    def _unroundable(self, i: int, servo: ServoMap, value: float, lower: float, upper: float, goal: int) -> str:
+        name = self.body.dof_names[i]
+        unit = self.body.dofs[i].unit
+        lowest, highest = self._allowed_ticks[servo.servo_id]
+        return (f"servo {servo.servo_id} ({name}): no Goal Position in ticks {lowest}..{highest} reads back inside "
+                f"{name}'s effective range {lower:g}..{upper:g} {unit} (tick {goal} reads {value:g}): the "
+                "calibration is too coarse or too narrow for this range; nothing was sent")
 
     # ---- audit ------------------------------------------------------------------------------
 

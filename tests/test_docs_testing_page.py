@@ -36,6 +36,12 @@ def test_the_whole_rig_example_passes_and_skips_its_hardware_test(pytester):
     result.stdout.fnmatch_lines([f"SKIPPED*test_knee_rig.py*{SKIPPED}"])
 
 
+def test_the_watchdog_example_passes(pytester):
+    pytester.makepyfile(test_knee_watchdog=example_of("The Bus Watchdog in a test"))
+    result = pytester.runpytest_subprocess("-q")
+    result.assert_outcomes(passed=2)
+
+
 # What stands in for the real knee when the hardware test runs here: servo_bus is a virtual knee
 # whose servos were given 1 Mbps (docs/connecting-a-real-rig.md), opened at the --baud rate as the
 # plugin opens a real port, and rig_clock steps the virtual servos' clock, so that a busy machine

@@ -10,6 +10,9 @@ def print_summary(rig: Rig, stats: RunStats, seconds: float) -> None:
     print(f"{stats.ticks} ticks at {rig.rate_hz:g} Hz in {seconds:.2f} s; overruns {stats.overruns}, "
           f"missed ticks {stats.missed}, worst lateness {stats.worst_late_s * 1000:.2f} ms (period "
           f"{period_ms:.2f} ms)")
+    if stats.watchdog_trips:
+        print(f"watchdog trips {stats.watchdog_trips}: a pause stopped the servos; each was cleared and the run "
+              "resumed from where the joints stopped (see the warnings above)")
     interventions = rig.guard.summary()
     print(f"guard: {sum(rig.guard.counts.values())} interventions" + (":" if interventions else ""))
     for line in interventions:

@@ -7,15 +7,20 @@ Left-drag orbits, the wheel zooms, ``s`` saves a screenshot. Each slider sets a 
 parameter: 0 is the effective minimum, 1 the maximum, so while an influencer's slider drags,
 the orange arc of the Dof it limits moves (overlay ``limits``). With a rig, every slider
 change goes to the servos through the guard at the control rate, and the measured posture is
-drawn as a blue ghost.
+drawn as a blue ghost. The rig is driven by a PostureStream on a thread of its own, at the
+rig's control rate: drawing a frame never delays a tick (and so never trips the servos' Bus
+Watchdog), and a fault that stops the rig is shown in the window and on stderr.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 import tkinter as tk
+from collections.abc import Callable
 from pathlib import Path
 from tkinter import ttk
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,12 +31,16 @@ from rigbridge.preview.scene import LIMITS_ONLY, OVERLAYS, Overlays, Scene
 
 ORBIT_DEG_PER_PX = 0.4
 ZOOM_STEP = 1.12
-RIG_TICK_MS = 20  # 50 Hz to the servos while the window is open
+RIG_VIEW_MS = 40  # how often the measured ghost is redrawn (the rig itself ticks at its own rate)
+
+if TYPE_CHECKING:
+    from rigbridge.rig import Rig
+    from rigbridge.rig.stream import PostureStream
 
 
 class PreviewWindow:
     def __init__(self, body: Body, base_dir: str | Path | None = None, *, size: tuple[int, int] = (800, 600),
-                 overlays: Overlays = LIMITS_ONLY, posture: Posture | None = None, rig=None,
+                 overlays: Overlays = LIMITS_ONLY, posture: Posture | None = None, rig: Rig | None = None,
                  view: str = "iso", root: tk.Tk | None = None):
         from PIL import ImageTk  # noqa: F401  (fail early, before a window half opens)
 
@@ -45,6 +54,7 @@ class PreviewWindow:
         self.camera = Camera.fitted(*self.scene.view_bounds(self.posture.values), view=view,
                                     aspect=size[0] / size[1])
         self.rig = rig
+        self.stream: PostureStream | None = None
         self.ghost: np.ndarray | None = None
         self.image: np.ndarray | None = None
         self.root = root or tk.Tk()
@@ -52,8 +62,10 @@ class PreviewWindow:
         self._build(overlays)
         self.redraw()
         if rig is not None:
-            rig.set_rate(1000.0 / RIG_TICK_MS)  # the guard paces per tick: its tick is the window's
-            self.root.after(RIG_TICK_MS, self._rig_tick)
+            from rigbridge.rig.stream import PostureStream
+
+            self.stream = PostureStream(rig, self.posture).start()
+            self.root.after(RIG_VIEW_MS, self._show_rig)
 
     # ---- widgets --------------------------------------------------------------------------
 
@@ -71,15 +83,14 @@ class PreviewWindow:
             ttk.Label(panel, text=name).grid(row=row, column=0, sticky="w")
             readout = ttk.Label(panel, width=10, anchor="e")
             readout.grid(row=row, column=1, sticky="e")
-            var = tk.DoubleVar(value=self.posture.param(name))
-            scale = ttk.Scale(panel, from_=0.0, to=1.0, variable=var, length=220,
-                              command=lambda _v, n=name: self._slid(n))
+            param = tk.DoubleVar(value=self.posture.param(name))
+            scale = ttk.Scale(panel, from_=0.0, to=1.0, variable=param, length=220, command=self._slider_moved(name))
             scale.grid(row=row + 1, column=0, columnspan=2, sticky="ew", pady=(0, 6))
-            self.sliders[name], self.readouts[name] = var, readout
+            self.sliders[name], self.readouts[name] = param, readout
             row += 2
         self.toggles = {name: tk.BooleanVar(value=getattr(overlays, name)) for name in OVERLAYS}
-        for name, var in self.toggles.items():
-            ttk.Checkbutton(panel, text=name, variable=var, command=self.redraw).grid(row=row, column=0, sticky="w")
+        for name, shown in self.toggles.items():
+            ttk.Checkbutton(panel, text=name, variable=shown, command=self.redraw).grid(row=row, column=0, sticky="w")
             row += 1
         self.status = ttk.Label(panel, text="drag: orbit  wheel: zoom  s: screenshot")
         self.status.grid(row=row, column=0, columnspan=2, sticky="w", pady=(8, 0))
@@ -98,8 +109,17 @@ class PreviewWindow:
         self.sliders[name].set(param)
         self._slid(name)
 
+    def _slider_moved(self, name: str) -> Callable[[str], None]:
+        """The callback of a Dof's slider (Tk passes the new value as text)."""
+        def moved(_value: str) -> None:
+            self._slid(name)
+
+        return moved
+
     def _slid(self, name: str) -> None:
         self.posture.set_param(name, float(np.clip(self.sliders[name].get(), 0.0, 1.0)))
+        if self.stream is not None:
+            self.stream.set(self.posture)
         self.redraw()
 
     def _press(self, event) -> None:
@@ -138,20 +158,31 @@ class PreviewWindow:
 
     def save_screenshot(self, path: str | Path) -> Path:
         """The picture in the window, as a PNG."""
+        if self.image is None:
+            raise RuntimeError("the window has drawn nothing yet")
         written = save_png(self.image, path)
         self.status.configure(text=f"saved {written}")
         return written
 
-    def _rig_tick(self) -> None:
-        """One control tick to the rig (through its guard) and its measured posture as the ghost."""
-        if self.rig is None:
+    def _show_rig(self) -> None:
+        """The rig's latest measured posture as the ghost; a fault that stopped it, said."""
+        stream = self.stream
+        if stream is None:
             return
-        tick = self.rig.tick(*self.posture.requests(), time.monotonic())
-        self.ghost = tick.measured
-        self.redraw()
-        self.root.after(RIG_TICK_MS, self._rig_tick)
+        if stream.latest is not None:
+            self.ghost = stream.latest.measured
+            self.redraw()
+        if stream.fault is not None:
+            message = f"rig stopped: {stream.fault}"
+            self.status.configure(text=message, foreground="red", wraplength=260)
+            print(f"rigbridge: {message}", file=sys.stderr)
+            return
+        self.root.after(RIG_VIEW_MS, self._show_rig)
 
     def close(self) -> None:
+        if self.stream is not None:
+            self.stream.stop()
+        self.stream = None
         self.rig = None
         self.renderer.close()
         self.root.destroy()
@@ -169,5 +200,10 @@ def run_window(args, body: Body, base_dir: Path, posture: Posture) -> int:
     with open_rig(args, body) as rig:
         window = PreviewWindow(body, base_dir, size=size, overlays=args.overlays, posture=posture, rig=rig,
                                view=args.view)
-        window.root.mainloop()
-    return 0
+        try:
+            window.root.mainloop()
+        finally:
+            if window.stream is not None:
+                window.stream.stop()
+        fault = window.stream.fault if window.stream is not None else None
+    return 3 if fault is not None else 0

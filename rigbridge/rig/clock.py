@@ -8,6 +8,9 @@ from typing import Protocol
 
 
 class Clock(Protocol):
+    # True for a test clock whose sleeps advance virtual time: Rig.open refuses it on real servos.
+    steps_virtual_time: bool
+
     def now_s(self) -> float: ...
 
     def sleep(self, seconds: float) -> None: ...
@@ -18,6 +21,8 @@ SPIN_S = 0.001  # the last stretch before a deadline is waited out awake: time.s
 
 class SystemClock:
     """``time.monotonic`` and ``time.sleep``: never jumps with the wall clock."""
+
+    steps_virtual_time = False
 
     def now_s(self) -> float:
         return time.monotonic()

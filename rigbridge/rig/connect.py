@@ -3,7 +3,8 @@
 Checks (each failure one error naming the servo): it answers, it is the model the calibration
 names, it is in position mode, and its own position limits leave the calibrated range open.
 Set-up: Return Delay Time 0, the time-based profile (every servo reaches its goal in the same
-time, so joints move along straight segments), and the Bus Watchdog as a dead-man stop.
+time, so joints move along straight segments), and the Bus Watchdog off (a watchdog tripped by an
+earlier program cleared): the rig arms it only while it commands, as a dead-man stop.
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ def check_servos(calibration: Calibration, bus: ServoBus,
     return limits
 
 
-def configure(calibration: Calibration, bus: ServoBus, *, period_ms: int, watchdog_ms: float) -> list[str]:
+def configure(calibration: Calibration, bus: ServoBus, *, period_ms: int) -> list[str]:
     """Set every servo up for a rig; returns the notes of what had to be done (torque dances)."""
     notes: list[str] = []
     for sid in calibration.ids:
@@ -58,20 +59,23 @@ def configure(calibration: Calibration, bus: ServoBus, *, period_ms: int, watchd
         if profile.has("Drive Mode"):
             notes += bus.set_drive_mode(sid, time_based=True, reverse=False)
             notes += bus.set_profile(sid, velocity=period_ms, acceleration=0)
-    arm_watchdogs(calibration, bus, watchdog_ms)
+        if profile.has("Bus Watchdog"):
+            notes += bus.set_watchdog(sid, 0)  # idle until the rig commands
     return notes
 
 
-def arm_watchdogs(calibration: Calibration, bus: ServoBus, watchdog_ms: float) -> None:
-    """Before a motion: a tripped watchdog is cleared, then armed again."""
+def arm_watchdogs(calibration: Calibration, bus: ServoBus, watchdog_ms: float) -> list[str]:
+    """Before a motion: a tripped watchdog is cleared, then armed again; returns the notes."""
+    notes: list[str] = []
     for sid in calibration.ids:
         if bus.profile(sid).has("Bus Watchdog"):
-            bus.set_watchdog(sid, watchdog_ms)
+            notes += bus.set_watchdog(sid, watchdog_ms)
+    return notes
 
 
-def disarm_watchdogs(calibration: Calibration, bus: ServoBus) -> None:
+def disarm_watchdogs(calibration: Calibration, bus: ServoBus) -> list[str]:
     """Idle servos must not trip their watchdog: they hold, and the next command is accepted."""
-    arm_watchdogs(calibration, bus, 0)
+    return arm_watchdogs(calibration, bus, 0)
 
 
 # Protocol 2.0 packet sizes (e-Manual, Protocol 2.0): header FF FF FD 00, ID, Length (2),

@@ -1,11 +1,9 @@
-"""The fixed-rate play loop: deadline scheduling, overruns counted, recording as it goes.
+"""The play loop: a motion at the rig's fixed rate, recording as it goes.
 
-Tick k is due at start + k / rate_hz and plays the motion at its own time k / rate_hz, so a
-late tick never slows the motion down. An overrun is a tick that starts more than half a
-period after its deadline; a loop that falls more than a whole period behind skips the ticks
-it missed (counted as missed, and as one overrun) rather than rushing to catch up. Any fault
-ends the loop; the rig's stop policy is applied and the recording keeps every sample up to the
-last tick.
+Tick k plays the motion at its own time k / rate_hz on the rig's one schedule (rigbridge.rig.
+ticker: overruns counted, missed ticks skipped), so a late tick never slows the motion down.
+Any fault ends the loop; the rig's stop policy is applied and the recording keeps every sample
+up to the last tick.
 """
 
 from __future__ import annotations
@@ -15,10 +13,13 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from rigbridge.errors import BusError, LimitError, RigFault
 from rigbridge.motion import Motion, Trajectory
 from rigbridge.rig.recorder import Recorder
 from rigbridge.rig.rig import Rig, RunStats, Tick
+from rigbridge.rig.ticker import Ticker
 
 LOG = logging.getLogger("rigbridge.rig")
 Progress = Callable[[int, int], None]  # (ticks done, ticks in all)
@@ -39,35 +40,21 @@ def play(rig: Rig, motion: Motion, *, record: str | Path | None = None, speed: f
     trajectory = Trajectory(motion, rig.body)
     for name in rig.unmoved(motion):
         LOG.warning("motion %r sets %s, which is passive (no servo): nothing moves it", motion.name, name)
-    period_s = 1.0 / rig.rate_hz
     total = math.floor(motion.duration_s / speed * rig.rate_hz + 1e-9) + 1
     stats = RunStats()
     recorder = Recorder(record, rig.body.dof_names) if record is not None else None
-    clock = rig.clock
+    trips_before = rig.watchdog_trips
+    ticker: Ticker | None = None
     try:
         if lead_in:  # from wherever the joints are to where the motion starts, through the guard
             rig.command(trajectory.posture(trajectory.start_s))
             rig.guard.clear_audit()  # the summary is the motion's; the first tick clamps again if need be
-        rig._arm()
-        start = clock.now_s()
-        k = 0
-        while k < total:
-            deadline = start + k * period_s
-            now = clock.now_s()
-            if now < deadline:
-                clock.sleep(deadline - now)
-            elif now - deadline > period_s:  # more than a period behind: skip what was missed
-                behind = int((now - deadline) / period_s + 1e-9)  # 3.9999 periods are 4
-                stats.missed += min(behind, total - 1 - k)
-                stats.overruns += 1
-                k = min(k + behind, total - 1)
-                deadline = start + k * period_s
-            late = clock.now_s() - deadline
-            if late > period_s / 2:
-                stats.overruns += 1
-            stats.worst_late_s = max(stats.worst_late_s, late)
-            t_s = trajectory.start_s + k * period_s * speed
-            requests, by_param = trajectory.requests([t_s])
+        rig.start_commanding()
+        ticker = Ticker(rig.clock, rig.rate_hz, last=total - 1)
+        while not ticker.done:
+            slot = ticker.wait()
+            t_s = trajectory.start_s + slot.t_s * speed
+            requests, by_param = trajectory.requests(np.array((t_s,)))
             tick = rig.tick(requests[0], by_param, t_s)
             stats.ticks += 1
             stats.track(rig.body.dof_names, tick.sent, tick.measured)
@@ -76,10 +63,9 @@ def play(rig: Rig, motion: Motion, *, record: str | Path | None = None, speed: f
             if on_tick is not None:
                 on_tick(tick)
             if progress is not None:
-                progress(k + 1, total)
-            k += 1
+                progress(slot.index + 1, total)
     except (BusError, RigFault, KeyboardInterrupt) as cause:
-        fault = rig.stop(cause)
+        fault = rig.stop_for(cause)
         stats.stopped_by = fault.reason
         fault.stats = stats
         raise fault from None
@@ -92,6 +78,9 @@ def play(rig: Rig, motion: Motion, *, record: str | Path | None = None, speed: f
         rig.stop()
         raise
     finally:
+        if ticker is not None:
+            stats.overruns, stats.missed, stats.worst_late_s = ticker.overruns, ticker.missed, ticker.worst_late_s
+        stats.watchdog_trips = rig.watchdog_trips - trips_before
         if recorder is not None:
             recorder.close()
     rig.stop()

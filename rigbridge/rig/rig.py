@@ -3,12 +3,22 @@
 Every Goal Position a rig sends has come through its guard (rigbridge.guard); there is no
 other path to the servos. ``Rig.open`` checks the servos against the calibration and sets them
 up; torque goes on only when asked (``torque=True`` or ``rig.torque(True)``).
+
+The Bus Watchdog is the dead-man stop: armed while the rig commands (``command``, ``play``, a
+stream of ``tick`` calls), disarmed while it idles, so an idle rig never trips it. A tick that
+comes after a pause longer than half the watchdog's time first asks the servos whether it
+tripped; a tripped one is cleared and armed again, with a warning, and the guard restarts from
+where the joints stopped (``watchdog_policy="resume"``), or the rig raises a RigFault that names
+the servo and the pause (``"fault"``, and always when torque is off or a servo reports an alarm).
 """
 
 from __future__ import annotations
 
+import logging
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,10 +28,17 @@ from rigbridge.guard import Guard
 from rigbridge.model import Body, Posture
 from rigbridge.rig.clock import Clock, SystemClock
 from rigbridge.rig.connect import arm_watchdogs, check_servos, configure, disarm_watchdogs, wire_note
+from rigbridge.rig.ticker import Ticker
 from rigbridge.servo.bus import ServoBus
+from rigbridge.servo.setup import WATCHDOG_TRIPPED
 
+if TYPE_CHECKING:
+    from rigbridge.motion import Motion
+
+LOG = logging.getLogger("rigbridge.rig")
 DEFAULT_RATE_HZ = 100.0
 STOP_POLICIES = ("hold", "torque_off")
+WATCHDOG_POLICIES = ("resume", "fault")
 SETTLE_TICKS = 0.5  # a posture is reached when every servo is this close to its goal
 STILL_TICKS = 5  # ... or when no servo has moved for this many control ticks
 
@@ -45,22 +62,33 @@ class RunStats:
     overruns: int = 0
     missed: int = 0  # ticks skipped because the loop fell more than a period behind
     worst_late_s: float = 0.0
+    watchdog_trips: int = 0  # pauses that tripped a Bus Watchdog, cleared and resumed from
     stopped_by: str | None = None
+    # per measured Dof: [samples, sum of squared errors, largest absolute error]; running sums,
+    # so an hour-long run takes no more memory than a short one
     errors: dict[str, list[float]] = field(default_factory=dict)
 
     def track(self, names: tuple[str, ...], sent: np.ndarray, measured: np.ndarray) -> None:
         for name, s, m in zip(names, sent.tolist(), measured.tolist()):
             if m == m:  # not NaN: this Dof is measured
-                self.errors.setdefault(name, []).append(m - s)
+                error = abs(m - s)
+                running = self.errors.get(name)
+                if running is None:
+                    self.errors[name] = [1.0, error * error, error]
+                else:
+                    running[0] += 1.0
+                    running[1] += error * error
+                    running[2] = max(running[2], error)
 
     def tracking(self) -> dict[str, tuple[float, float]]:
         """Per measured Dof: (RMS, largest absolute) tracking error."""
-        return {n: (float(np.sqrt(np.mean(np.square(e)))), float(np.max(np.abs(e)))) for n, e in self.errors.items()}
+        return {n: (math.sqrt(total / count), largest) for n, (count, total, largest) in self.errors.items()}
 
 
 class Rig:
     def __init__(self, body: Body, calibration: Calibration, bus: ServoBus, guard: Guard, *,
-                 rate_hz: float, stop_policy: str, watchdog_ms: float, clock: Clock):
+                 rate_hz: float, stop_policy: str, watchdog_ms: float, clock: Clock,
+                 watchdog_policy: str = "resume"):
         self.body = body
         self.calibration = calibration
         self.bus = bus
@@ -68,6 +96,7 @@ class Rig:
         self.rate_hz = rate_hz
         self.stop_policy = stop_policy
         self.watchdog_ms = watchdog_ms
+        self.watchdog_policy = watchdog_policy
         self.clock = clock
         self.notes: list[str] = []
         self.ids = calibration.ids
@@ -75,11 +104,18 @@ class Rig:
         self._measured_independent = np.array(
             [not body.is_driven(n) and n in calibration.dofs for n in body.dof_names])
         self._passive = np.array([n in calibration.passive for n in body.dof_names])
+        self._watched = tuple(sid for sid in self.ids if bus.profile(sid).has("Bus Watchdog"))
+        # A pause longer than this between two ticks may have tripped a watchdog: ask first.
+        self._pause_s = watchdog_ms / 2000.0 if watchdog_ms > 0 and self._watched else math.inf
+        self._armed = False
+        self._last_packet_s: float | None = None  # clock time just before the last tick's packets
+        self.watchdog_trips = 0
         self.closed = False
 
     @classmethod
     def open(cls, body: Body, calibration: Calibration, bus: ServoBus, *, rate_hz: float = DEFAULT_RATE_HZ,
              strict: bool = False, stop_policy: str = "hold", torque: bool = False, watchdog_ms: float | None = None,
+             watchdog_policy: str = "resume",
              velocity_limits: Mapping[str, float] | None = None,
              acceleration_limits: Mapping[str, float] | None = None, clock: Clock | None = None,
              calibration_source: str = "the calibration") -> Rig:
@@ -87,10 +123,13 @@ class Rig:
         the guard from where the joints are now."""
         if stop_policy not in STOP_POLICIES:
             raise ValueError(f"stop_policy must be one of {STOP_POLICIES}, not {stop_policy!r}")
+        if watchdog_policy not in WATCHDOG_POLICIES:
+            raise ValueError(f"watchdog_policy must be one of {WATCHDOG_POLICIES}, not {watchdog_policy!r}")
         if not rate_hz > 0:
             raise ValueError(f"rate_hz must be positive, not {rate_hz}")
         check_calibration(calibration, body)
-        if getattr(clock, "steps_virtual_time", False) and getattr(bus, "virtual", None) is None:
+        clock = clock or SystemClock()
+        if clock.steps_virtual_time and not bus.is_virtual:
             # Its sleeps do not wait: real servos would get ticks back to back, far too fast.
             raise ValueError("a stepped clock drives virtual servos only; on real servos use the real clock "
                              "(the rig_clock fixture gives the right one)")
@@ -101,11 +140,9 @@ class Rig:
         guard = Guard(body, calibration, rate_hz=rate_hz, strict=strict, velocity_limits=velocity_limits,
                       acceleration_limits=acceleration_limits, servo_limits=servo_limits)
         rig = cls(body, calibration, bus, guard, rate_hz=rate_hz, stop_policy=stop_policy,
-                  watchdog_ms=watchdog_ms, clock=clock or SystemClock())
-        rig.notes += configure(calibration, bus, period_ms=period_ms, watchdog_ms=watchdog_ms)
-        virtual = getattr(bus, "virtual", None)
-        wire_limits = virtual is None or virtual.wire_timing  # a virtual bus without wire timing has no wire
-        too_slow = wire_limits and wire_note(len(calibration.servos), getattr(bus, "baud", None), rate_hz)
+                  watchdog_ms=watchdog_ms, watchdog_policy=watchdog_policy, clock=clock)
+        rig.notes += configure(calibration, bus, period_ms=period_ms)
+        too_slow = bus.wire_timing and wire_note(len(calibration.servos), bus.baud, rate_hz)
         if too_slow:
             rig.notes.append(too_slow)
         guard.start(rig._measure(rig._read_ticks(), body.rest_values))
@@ -121,15 +158,18 @@ class Rig:
 
     def _read_ticks(self) -> dict[int, int]:
         ticks = self.bus.sync_read("Present Position", self.ids)
-        alerts = getattr(self.bus, "alerts", {})
-        troubled = [sid for sid in self.ids if alerts.get(sid)]
-        if troubled:
-            raise self._hardware_fault(troubled[0], alerts[troubled[0]])
+        alerts = self.bus.alerts
+        if alerts:
+            troubled = [sid for sid in self.ids if alerts.get(sid)]
+            if troubled:
+                raise self._hardware_fault(troubled[0], list(alerts[troubled[0]]))
         return ticks
+
+    def _dof_of(self, sid: int) -> str:
+        return self.calibration.dofs[self.ids.index(sid)]
 
     def _hardware_fault(self, sid: int, errors: list[str]) -> RigFault:
         """The Alert bit: a shutdown (torque off), or an error the Shutdown mask lets pass."""
-        dof = self.calibration.dofs[self.ids.index(sid)]
         try:
             shut_down = not self.bus.read("Torque Enable", sid)
         except BusError:
@@ -139,7 +179,12 @@ class Rig:
         else:
             what = (f"its torque is still on, but the run stops to be safe; find the cause (rigbridge servo "
                     f"reboot {sid} clears the error)")
-        return RigFault(f"servo {sid} ({dof}) reports {', '.join(errors)}: {what}", "hardware error", sid)
+        return RigFault(f"servo {sid} ({self._dof_of(sid)}) reports {', '.join(errors)}: {what}", "hardware error",
+                        sid)
+
+    def _torque_fault(self, sid: int) -> RigFault:
+        return RigFault(f"torque is off on servo {sid} ({self._dof_of(sid)}): it cannot move (Rig.open(..., "
+                        f"torque=True), or `rigbridge servo torque {sid} on`)", "torque off", sid)
 
     def _measure(self, ticks: Mapping[int, int], sent: np.ndarray) -> np.ndarray:
         """Every Dof as measured: servos through the inverse calibration, driven Dofs without a
@@ -158,44 +203,85 @@ class Rig:
 
     def read(self) -> dict[str, float]:
         """The measured posture: every Dof that a servo measures or that follows one."""
-        measured = self._measure(self._read_ticks(), self.guard.last)
+        measured = self._measure(self._read_ticks(), self._last_sent())
         return {n: float(v) for n, v in zip(self.body.dof_names, measured) if v == v}
+
+    def _last_sent(self) -> np.ndarray:
+        last = self.guard.last
+        if last is None:
+            raise RuntimeError("the guard has not started: open rigs with Rig.open")
+        return last
 
     # ---- one tick ---------------------------------------------------------------------------
 
     def tick(self, requests: np.ndarray, by_param: np.ndarray | None, t_s: float) -> Tick:
-        """Guard, send, read back: the one path from a wanted posture to the servos."""
+        """Guard, send, read back: the one path from a wanted posture to the servos.
+
+        Call it at the control rate to stream a posture (a live window, a remote client). The
+        first tick arms the Bus Watchdog; a tick after a pause first checks it (module doc).
+        """
+        if not self._armed:
+            self._arm()
         command = self.guard.step(requests, by_param, t_s)
+        # Checked after the guard's work, right before sending: the silence the servos count
+        # runs from the last packet they got to the one about to go.
+        if self._last_packet_s is not None and self.clock.now_s() - self._last_packet_s > self._pause_s:
+            if self._after_pause(self.clock.now_s() - self._last_packet_s):
+                command = self.guard.step(requests, by_param, t_s)  # from where the joints stopped
+        self._last_packet_s = self.clock.now_s()
         self.bus.sync_write("Goal Position", command.goals)
         measured = self._measure(self._read_ticks(), command.values)
-        return Tick(t_s, command.asked, command.values, measured)
+        return Tick(t_s, command.asked if command.asked is not None else command.values, command.values, measured)
+
+    def _after_pause(self, pause_s: float) -> bool:
+        """Ask the watchdogs whether the pause tripped them; if so, clear and re-arm them and
+        restart the guard from where the joints stopped (True), or raise (module doc)."""
+        tripped = [sid for sid in self._watched if int(self.bus.read("Bus Watchdog", sid)) == WATCHDOG_TRIPPED]
+        if not tripped:
+            return False
+        sid = tripped[0]
+        what = (f"the Bus Watchdog of servo {sid} ({self._dof_of(sid)}) stopped its motor: {pause_s * 1000:.0f} ms "
+                f"passed between two ticks, more than its {self.watchdog_ms:g} ms")
+        if self.watchdog_policy == "fault":
+            raise RigFault(f"{what}; the rig stops (watchdog_policy 'fault')", "watchdog", sid)
+        for other in tripped:
+            if not self.bus.read("Torque Enable", other):
+                raise RigFault(f"{what}, and torque is off on servo {other}: it cannot resume", "watchdog", other)
+        for other in tripped:
+            self.bus.set_watchdog(other, self.watchdog_ms)  # clears the trip (-1), then arms it again
+        self.guard.start(self._measure(self._read_ticks(), self._last_sent()))  # no jump: from where it stopped
+        self.watchdog_trips += 1
+        note = f"{what}; cleared and armed again, resuming from where the joints stopped"
+        LOG.warning(note)
+        self.notes.append(note)
+        return True
 
     def command(self, posture: Posture | Mapping[str, float], *, timeout_s: float = 10.0) -> dict[str, float]:
         """Move to a posture through the guard, at the control rate, and wait until the servos
-        are there; returns the measured posture. A Mapping gives values by Dof name."""
+        are there; returns the measured posture. A Mapping gives values by Dof name. The
+        watchdogs are armed while it moves and disarmed once it is there (the servos hold)."""
         requests, by_param = self._requests_of(posture)
-        period = 1.0 / self.rate_hz
-        start = self.clock.now_s()
+        ticker = Ticker(self.clock, self.rate_hz)
         self._arm()
         try:
-            k, still, previous = 0, 0, None
+            still, previous = 0, None
             while True:
-                deadline = start + k * period
-                self.clock.sleep(deadline - self.clock.now_s())
-                tick = self.tick(requests, by_param, t_s=k * period)
-                k += 1
+                slot = ticker.wait()
+                tick = self.tick(requests, by_param, t_s=slot.t_s)
                 # Still: the servos stopped short (a load, a stop) and will not get closer.
                 same = previous is not None and np.array_equal(previous, tick.measured, equal_nan=True)
                 still, previous = (still + 1 if same else 0), tick.measured
-                if self._arrived(requests, by_param) and self._settled(tick):
-                    return self.read()
-                if self._arrived(requests, by_param) and still >= STILL_TICKS:
+                if self.guard.reached(requests, by_param) and self._settled(tick):
+                    reached = self.read()
+                    self._disarm()
+                    return reached
+                if self.guard.reached(requests, by_param) and still >= STILL_TICKS:
                     raise self._blocked(tick)
-                if k * period > timeout_s:
+                if slot.t_s > timeout_s:
                     raise RigFault(f"the rig did not reach the posture in {timeout_s:g} s; measured: "
                                    + ", ".join(f"{n} {v:.2f}" for n, v in self.read().items()), "timeout")
         except (BusError, KeyboardInterrupt) as e:
-            raise self.stop(e) from None
+            raise self.stop_for(e) from None
         except BaseException:  # e.g. a LimitError in strict mode: stop the servos, then say why
             self.stop()
             raise
@@ -205,21 +291,23 @@ class Rig:
             posture = self.body.posture().update(values=posture)
         return posture.requests()
 
-    def _arrived(self, requests: np.ndarray, by_param: np.ndarray | None) -> bool:
-        """The guard sends what it will keep sending: the command has fully gone out."""
-        target = self.body.resolve(np.atleast_2d(requests), by_param, clamp=True).values[0]
-        last = self.guard.last
-        # Rounding inwards may leave a goal up to one tick (twice the step tolerance) short.
-        return bool(np.all(~np.isfinite(target) | (np.abs(target - last) <= 2 * self.guard.step_tolerance + 1e-9)))
-
     def _blocked(self, tick: Tick) -> RigFault:
-        """The servos stopped short: stop pushing (the goal becomes where they are), then say so."""
-        short = [(self.body.dof_names[i], tick.measured[i], tick.sent[i]) for i in self._off_goal(tick)]
+        """The servos stopped short: stop pushing (the goal becomes where they are), then say
+        why: torque off, a tripped watchdog, or, only when neither explains it, a blockage."""
+        short = [(i, self.body.dof_names[i], tick.measured[i], tick.sent[i]) for i in self._off_goal(tick)]
         where = np.where(self._measured_independent, tick.measured, tick.sent)
         # The joints are already there: the guard starts again from them, and the goal follows.
         self.guard.start(np.where(np.isnan(tick.measured), tick.sent, tick.measured))
         self.tick(where, None, tick.t_s)
-        name, measured, sent = short[0]
+        servo_of = {i: servo.servo_id for i, servo in self._maps}
+        for i, *_ in short:
+            sid = servo_of[i]
+            if not self.bus.read("Torque Enable", sid):
+                return self._torque_fault(sid)
+            if sid in self._watched and int(self.bus.read("Bus Watchdog", sid)) == WATCHDOG_TRIPPED:
+                return RigFault(f"the Bus Watchdog of servo {sid} ({self._dof_of(sid)}) has stopped its motor",
+                                "watchdog", sid)
+        _, name, measured, sent = short[0]
         unit = self.body.dof(name).unit
         return RigFault(f"{name} stopped at {measured:.1f} {unit}, short of {sent:.1f}: something blocks the joint "
                         "(a stop, a load, a cable); it is held where it stopped", "blocked")
@@ -233,11 +321,11 @@ class Rig:
         return [i for i, _ in self._maps
                 if abs(tick.measured[i] - tick.sent[i]) > SETTLE_TICKS * one_tick[i] + 1e-9]
 
-    def unmoved(self, motion) -> list[str]:
+    def unmoved(self, motion: Motion) -> list[str]:
         """The Dofs a motion sets that no servo moves (declared passive): it asks in vain."""
         return [name for name in motion.dof_names if name in self.calibration.passive]
 
-    def play(self, motion, rate_hz: float | None = None, **options) -> RunStats:
+    def play(self, motion: Motion, rate_hz: float | None = None, **options) -> RunStats:
         """Play a motion at ``rate_hz`` (default: the rig's); see rigbridge.rig.player.play."""
         from rigbridge.rig.player import play  # the player builds on this module
 
@@ -247,10 +335,8 @@ class Rig:
 
     def set_rate(self, rate_hz: float) -> None:
         """Another control rate: the guard's tick and the servos' profile time follow."""
-        if not rate_hz > 0:
-            raise ValueError(f"rate_hz must be positive, not {rate_hz}")
+        self.guard.set_rate(rate_hz)
         self.rate_hz = rate_hz
-        self.guard.dt_s = 1.0 / rate_hz
         period_ms = max(1, round(1000.0 / rate_hz))
         for sid in self.ids:
             if self.bus.profile(sid).has("Drive Mode"):
@@ -258,29 +344,42 @@ class Rig:
 
     # ---- stopping ---------------------------------------------------------------------------
 
-    def _arm(self) -> None:
-        arm_watchdogs(self.calibration, self.bus, self.watchdog_ms)
+    def start_commanding(self) -> None:
+        """Arm the watchdogs now (``command``, ``play`` and the first streamed ``tick`` do)."""
+        self._arm()
 
-    def stop(self, cause: BaseException | None = None) -> RigFault | None:
-        """Stop commanding and apply the stop policy to every servo that still answers; returns
-        the fault that ``cause`` stands for (None for a normal stop)."""
-        fault = _fault_of(cause, self.calibration)
+    def _arm(self) -> None:
+        self.notes += arm_watchdogs(self.calibration, self.bus, self.watchdog_ms)
+        self._armed = True
+        self._last_packet_s = None  # armed just now: no pause to account for
+
+    def _disarm(self) -> None:
+        self.notes += disarm_watchdogs(self.calibration, self.bus)
+        self._armed = False
+
+    def stop_for(self, cause: BaseException) -> RigFault:
+        """Stop (see ``stop``) because of ``cause``; returns the RigFault it stands for."""
+        self.stop()
+        return _fault_of(cause, self.calibration)
+
+    def stop(self) -> None:
+        """Stop commanding and apply the stop policy to every servo that still answers."""
+        self._armed = False
         for sid in self.ids:
             try:
                 if self.stop_policy == "torque_off":
                     self.bus.torque(sid, False)
-                elif self.bus.profile(sid).has("Bus Watchdog"):
+                elif sid in self._watched:
                     self.bus.set_watchdog(sid, 0)  # hold where it is, and accept the next command
             except BusError as e:
                 self.notes.append(f"servo {sid}: could not apply the stop policy: {e}")
-        return fault
 
     def close(self) -> None:
         """Disarm the watchdogs (servos hold); the bus stays open, it belongs to the caller."""
         if not self.closed:
             self.closed = True
             try:
-                disarm_watchdogs(self.calibration, self.bus)
+                self._disarm()
             except BusError as e:
                 self.notes.append(f"could not disarm the bus watchdogs: {e}")
 
@@ -291,9 +390,7 @@ class Rig:
         self.close()
 
 
-def _fault_of(cause: BaseException | None, calibration: Calibration) -> RigFault | None:
-    if cause is None:
-        return None
+def _fault_of(cause: BaseException, calibration: Calibration) -> RigFault:
     if isinstance(cause, RigFault):
         return cause
     if isinstance(cause, KeyboardInterrupt):

@@ -10,8 +10,6 @@ import time
 import numpy as np
 import pytest
 
-from rigbridge import data
-from rigbridge.formats.calibration_xml import load_calibration
 from rigbridge.preview.scene import Overlays
 
 
@@ -111,16 +109,46 @@ def test_overlay_toggles_and_the_mouse_change_the_picture(knee, window_of):
     assert window.camera.distance_mm > distance
 
 
-def test_with_a_rig_the_sliders_drive_the_servos_and_the_ghost_follows(knee, window_of, virtual_rig_bus,
-                                                                       manual_clock):
-    from rigbridge.rig import Rig
+def pump(window, seconds: float) -> None:
+    """Run the window's event loop for a while, as mainloop would."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        window.root.update()
+        time.sleep(0.005)
 
-    rig = Rig.open(knee, load_calibration(data.path("knee_calibration"), knee), virtual_rig_bus("knee"), torque=True)
-    window = window_of(knee, rig=rig)
-    window.set_param("femur_tibia.flexion", 0.5)  # 60 degrees
-    for _ in range(60):  # 60 control ticks of 20 ms on the virtual servos' clock
-        window._rig_tick()
-        manual_clock.advance(0.02)
-    assert rig.read()["femur_tibia.flexion"] == pytest.approx(60, abs=1.0)
-    assert window.ghost[knee.dof_index("femur_tibia.flexion")] == pytest.approx(60, abs=2.0)
-    rig.close()
+
+def test_with_a_rig_the_sliders_drive_the_servos_and_the_ghost_follows(knee, window_of):
+    """``rigbridge preview knee --window --bus sim:knee``, through the command's own rig opening:
+    the virtual knee on the real clock, driven by the window's stream."""
+    from rigbridge.cli import build_parser
+    from rigbridge.cli.rigopt import open_rig
+
+    args = build_parser().parse_args(["preview", "knee", "--window", "--bus", "sim:knee"])
+    with open_rig(args, knee) as rig:
+        window = window_of(knee, rig=rig)
+        window.set_param("femur_tibia.flexion", 0.5)  # 60 degrees
+        pump(window, 2.0)
+        assert rig.read()["femur_tibia.flexion"] == pytest.approx(60, abs=1.0)
+        assert window.ghost[knee.dof_index("femur_tibia.flexion")] == pytest.approx(60, abs=2.0)
+        time.sleep(0.6)  # the window stalls (it is starting, a slow frame): the rig's stream does not
+        window.set_param("femur_tibia.flexion", 0.25)  # 30 degrees
+        pump(window, 2.0)
+        assert rig.read()["femur_tibia.flexion"] == pytest.approx(30, abs=1.0)
+        assert window.stream.fault is None and rig.watchdog_trips == 0
+        window.stream.stop()
+
+
+def test_a_fault_that_stops_the_rig_is_shown_in_the_window(knee, window_of, capsys):
+    from rigbridge.cli import build_parser
+    from rigbridge.cli.rigopt import open_rig
+
+    args = build_parser().parse_args(["preview", "knee", "--window", "--bus", "sim:knee"])
+    with open_rig(args, knee) as rig:
+        window = window_of(knee, rig=rig)
+        pump(window, 0.3)
+        rig.bus.virtual.faults_of(2).vanished = True  # servo 2 is gone
+        pump(window, 1.5)
+        assert not window.stream.running
+        shown = window.status.cget("text")
+        assert "rig stopped" in shown and "servo 2" in shown
+        assert "rigbridge: rig stopped" in capsys.readouterr().err

@@ -14,15 +14,17 @@ from rigbridge.rig.recorder import columns
 
 
 def test_open_sets_the_servos_up_for_a_rig_and_leaves_torque_off(open_knee):
-    _rig, virtual = open_knee(rate_hz=200)
+    rig, virtual = open_knee(rate_hz=200)
     for servo in virtual.servos:
         table = servo.table
         assert table.get("Return Delay Time") == 0
         assert table.get("Drive Mode") & 0x04  # time-based profile: all servos arrive together
         assert table.get("Profile Velocity") == 5  # ms: one control tick at 200 Hz
         assert table.get("Profile Acceleration") == 0
-        assert table.get("Bus Watchdog") == 5  # 100 ms in 20 ms steps: the dead-man stop
+        assert table.get("Bus Watchdog") == 0  # idle: off, so an idle rig never trips it
         assert table.get("Torque Enable") == 0  # only when asked
+    rig.start_commanding()
+    assert all(s.table.get("Bus Watchdog") == 5 for s in virtual.servos)  # 100 ms in 20 ms steps: the dead-man stop
 
 
 def test_torque_goes_on_when_asked(open_knee):

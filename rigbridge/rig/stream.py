@@ -1,0 +1,88 @@
+"""A posture streamed to a rig at its control rate, on a thread of its own.
+
+A live window draws a frame in tens of milliseconds and a network client sends when it sends;
+neither may set the rig's pace. The stream ticks the rig (``Rig.tick``: the guard, the watchdog
+checks) towards the latest posture it was given, on the rig's fixed-rate schedule, and keeps
+the latest measured tick for whoever shows it. A fault ends the stream loudly: the rig is
+stopped by its stop policy and the fault is kept in ``fault`` for the caller to report.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+
+import numpy as np
+
+from rigbridge.errors import BusError, RigbridgeError, RigFault
+from rigbridge.model import Posture
+from rigbridge.rig.rig import Rig, Tick
+from rigbridge.rig.ticker import Ticker
+
+LOG = logging.getLogger("rigbridge.rig")
+
+
+class PostureStream:
+    """``with PostureStream(rig, posture) as stream: stream.set(other)``; ``stream.latest`` is
+    the last tick, ``stream.fault`` what stopped it (None while it runs or after a clean stop)."""
+
+    def __init__(self, rig: Rig, posture: Posture):
+        self.rig = rig
+        self.latest: Tick | None = None
+        self.fault: BaseException | None = None
+        self._lock = threading.Lock()
+        self._target: tuple[np.ndarray, np.ndarray | None] = posture.requests()
+        self._stopping = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=f"rigbridge stream to {rig.bus.spec}", daemon=True)
+
+    def set(self, posture: Posture) -> None:
+        """The posture to stream from the next tick on (copied: the caller may go on changing its own)."""
+        requests, by_param = posture.requests()
+        target = (requests.copy(), None if by_param is None else by_param.copy())
+        with self._lock:
+            self._target = target
+
+    @property
+    def running(self) -> bool:
+        return self._thread.is_alive()
+
+    def start(self) -> PostureStream:
+        self.rig.start_commanding()
+        self._thread.start()
+        return self
+
+    def stop(self, timeout_s: float = 2.0) -> None:
+        """End the stream and apply the rig's stop policy (the servos hold, by default)."""
+        self._stopping.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout_s)
+
+    def __enter__(self) -> PostureStream:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    def _run(self) -> None:
+        rig = self.rig
+        ticker = Ticker(rig.clock, rig.rate_hz)
+        try:
+            while not self._stopping.is_set():
+                slot = ticker.wait()
+                with self._lock:
+                    requests, by_param = self._target
+                self.latest = rig.tick(requests, by_param, slot.t_s)
+        except (BusError, RigFault, KeyboardInterrupt) as cause:
+            self.fault = rig.stop_for(cause)
+            LOG.error("the rig stream stopped: %s", self.fault)
+            return
+        except RigbridgeError as refusal:  # a LimitError in strict mode, a GuardError
+            rig.stop()
+            self.fault = refusal
+            LOG.error("the rig stream stopped: %s", refusal)
+            return
+        except BaseException as bug:
+            rig.stop()
+            self.fault = bug
+            raise
+        rig.stop()
