@@ -83,3 +83,38 @@ def test_a_benchmark_that_cannot_run_gives_a_row_that_says_why(bench):
     assert len(rows) == 1
     check_row(rows[0])
     assert rows[0]["value"] is None and rows[0]["met"] is None and "no_such_bench" in rows[0]["note"]
+
+
+def test_soak_accounts_for_every_dropped_reply(bench, tmp_path, capsys):
+    """A tiny soak (a 0.25 s motion, about a second) with a fifth of the replies dropped: the
+    lines and the JSON have their fields, and every drop is retried or reported."""
+    out = tmp_path / "soak.json"
+    argv = ["--smoke", "--minutes", "0.01", "--drop", "0.2", "--seed", "3", "--every", "0.2", "--json", str(out)]
+    assert bench("soak").main(argv) == 0
+    printed = capsys.readouterr().out
+    numbers = json.loads(out.read_text())
+    for field in ("ticks", "missed", "overruns", "replies", "injected", "retried", "reported", "faults", "late",
+                  "timeouts", "retries", "rss_start_mb", "rss_mb", "rss_growth_mb", "ok", "verdict"):
+        assert field in numbers, field
+    assert numbers["ok"] and numbers["runs"] >= 1 and numbers["ticks"] > 0
+    assert numbers["injected"] > 0 and numbers["injected"] == numbers["retried"] + numbers["reported"]
+    assert numbers["unreported"] == numbers["unnoticed"] == numbers["late_unreported"] == 0
+    assert numbers["faults"] == sum(numbers["reasons"].values())
+    lines = printed.splitlines()
+    header = next(i for i, text in enumerate(lines) if text.split()[:2] == ["min", "runs"])
+    columns = set(lines[header].split())
+    assert {"ticks", "missed", "overruns", "dropped", "retried", "reported", "faults", "RSS"} <= columns
+    assert lines[header + 1].startswith("start") and any(text.startswith("end") for text in lines)
+    assert lines[-1] == numbers["verdict"] and lines[-1].startswith("verdict: ok: ")
+
+
+def test_soak_verdict_fails_on_a_swallowed_drop_or_growing_memory(bench):
+    soak = bench("soak")
+    fine = soak.Totals(runs=1, ticks=10, replies=10, injected=2, retried=1, reported=1, rss_start_mb=40, rss_mb=41)
+    assert soak.verdict(fine)[0]
+    swallowed = soak.Totals(**{**vars(fine), "reported": 0, "unreported": 1})
+    ok, text = soak.verdict(swallowed)
+    assert not ok and "injected 2 != retried 1 + reported 0" in text and "reported nothing" in text
+    grown = soak.Totals(**{**vars(fine), "rss_mb": 45.5})
+    ok, text = soak.verdict(grown)
+    assert not ok and "RSS grew 5.5 MB" in text
