@@ -29,12 +29,11 @@ from rigbridge.formats import load_body
 from rigbridge.formats.calibration_xml import load_calibration
 from rigbridge.motion import Keyframe, Motion
 from rigbridge.rig import Rig
-from rigbridge.servo.dynamixel import DynamixelBus, _port_error
+from rigbridge.servo.dynamixel import _port_error
 from rigbridge.servo.setup import DRIVE_REVERSE, DRIVE_TIME_BASED
 from rigbridge.servo.usb import LatencyTimerWarning, warn_if_slow
-from rigbridge.sim import publish
+from rigbridge.servo.virtual import open_virtual
 from rigbridge.sim.rig import bundled_path
-from rigbridge.sim.transports.inprocess import unpublish
 from rigbridge.testing.clock import SteppedClock
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "connecting-a-real-rig.md"
@@ -225,16 +224,13 @@ def page_rig(tmp_path, virtual_rig, manual_clock):
 
     def build(**changes: str):
         virtual = virtual_rig(str(rig_file(tmp_path, **changes)))
-        url = publish(virtual)
-        bus = DynamixelBus(url, baud=FAST, display=PORT)
-        bus.virtual = virtual  # shown as a real port, but virtual: the stepped clock may drive it
-        opened.append((bus, url))
+        bus = open_virtual(virtual, baud=FAST, display=PORT)  # shown as a real port; the stepped clock may drive it
+        opened.append(bus)
         return bus, calibration, SteppedClock(manual_clock), virtual
 
     yield build
-    for bus, url in opened:
+    for bus in opened:
         bus.close()
-        unpublish(url)
 
 
 def quoted(message: str) -> str:

@@ -49,21 +49,14 @@ def test_the_watchdog_example_passes(pytester):
 STAND_IN = '''
 import pytest
 
-from rigbridge.servo.dynamixel import DynamixelBus
-from rigbridge.sim import publish
-from rigbridge.sim.transports.inprocess import unpublish
+from rigbridge.servo.virtual import open_virtual
 from rigbridge.testing.clock import SteppedClock
 
 
 @pytest.fixture
 def servo_bus(request, virtual_rig):
-    virtual = virtual_rig({rig!r})
-    url = publish(virtual)
-    bus = DynamixelBus(url, baud=request.config.getoption("--baud") or 57600)
-    bus.virtual = virtual
-    yield bus
-    bus.close()
-    unpublish(url)
+    with open_virtual(virtual_rig({rig!r}), baud=request.config.getoption("--baud") or 57600) as bus:
+        yield bus
 
 
 @pytest.fixture

@@ -21,9 +21,8 @@ from rigbridge import data
 from rigbridge.formats.calibration_xml import load_calibration
 from rigbridge.motion import Keyframe, Motion
 from rigbridge.rig import Rig
-from rigbridge.servo.dynamixel import DynamixelBus
-from rigbridge.sim import ManualClock, load_rig, publish
-from rigbridge.sim.transports.inprocess import unpublish
+from rigbridge.servo.virtual import open_virtual
+from rigbridge.sim import ManualClock, load_rig
 from rigbridge.testing.clock import SteppedClock
 
 RATE_HZ = 100.0
@@ -79,16 +78,11 @@ def test_no_goal_leaves_the_envelope_and_the_servos_follow_inside(arm, motion):
     calibration = load_calibration(data.path("arm_calibration"), arm)
     clock = ManualClock()
     virtual = load_rig("arm").build(clock=clock, record=True)
-    url = publish(virtual)
-    try:
-        with DynamixelBus(url, baud=57600) as bus:
-            bus.virtual = virtual
-            rig = Rig.open(arm, calibration, bus, rate_hz=RATE_HZ, torque=True, clock=SteppedClock(clock))
-            measured = []
-            rig.play(motion, on_tick=lambda tick: measured.append(tick.measured))
-            rig.close()
-    finally:
-        unpublish(url)
+    with open_virtual(virtual, baud=57600) as bus:
+        rig = Rig.open(arm, calibration, bus, rate_hz=RATE_HZ, torque=True, clock=SteppedClock(clock))
+        measured = []
+        rig.play(motion, on_tick=lambda tick: measured.append(tick.measured))
+        rig.close()
 
     goals = [g for g in (sync_write_goals(e.request) for e in virtual.log) if g is not None]
     assert len(goals) >= len(measured)  # one Sync Write a tick, and those of the lead-in to the start
