@@ -189,21 +189,32 @@ class PreviewWindow:
 
 
 def run_window(args, body: Body, base_dir: Path, posture: Posture) -> int:
-    """``rigbridge preview --window`` (with ``--bus``: mirrored onto a rig)."""
+    """``rigbridge preview --window`` (with ``--bus``: mirrored onto a rig). Exits 0 when the
+    window is closed, 3 when a fault stopped the rig, 130 on Ctrl-C or SIGTERM."""
     size = args.size or (960, 640)
     if args.bus is None:
         window = PreviewWindow(body, base_dir, size=size, overlays=args.overlays, posture=posture, view=args.view)
-        window.root.mainloop()
-        return 0
+        return _main_loop(window)
     from rigbridge.cli.rigopt import open_rig
 
     with open_rig(args, body) as rig:
         window = PreviewWindow(body, base_dir, size=size, overlays=args.overlays, posture=posture, rig=rig,
                                view=args.view)
         try:
-            window.root.mainloop()
+            status = _main_loop(window)
         finally:
             if window.stream is not None:
-                window.stream.stop()
-        fault = window.stream.fault if window.stream is not None else None
-    return 3 if fault is not None else 0
+                window.stream.stop()  # before the rig closes: the servos hold by its stop policy
+        if window.stream is not None and window.stream.fault is not None:
+            return 3
+    return status
+
+
+def _main_loop(window: PreviewWindow) -> int:
+    try:
+        window.root.mainloop()
+    except KeyboardInterrupt:
+        print("rigbridge: interrupted: the window closed" + (", the rig stopped" if window.rig else ""),
+              file=sys.stderr)
+        return 130
+    return 0
