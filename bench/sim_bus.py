@@ -11,8 +11,10 @@ Position, the loop a rig runs hundreds of times a second. Columns:
 - SDK only: the SDK building the packets and parsing recorded replies from a port that
   answers instantly (its own client cost).
 Cycles per second are 1 / the median time of a cycle (runs of each side taking turns, warm-up
-excluded). Target (issue 3): for 12 servos the sim answers a cycle in less time than the SDK
-takes to build and parse it, i.e. "sim only" cycles/s > "SDK only" cycles/s.
+excluded). Target (issue 14, replacing issue 3's "faster than the SDK"): the sim keeps up with
+the fastest wire, i.e. for 12 servos it answers a cycle in less time than that cycle spends on
+the wire at 4 Mbps (rigbridge.rig.connect.cycle_wire_s, Return Delay 0): "sim only" cycles/s
+above the wire's cycles/s. The SDK's own cost stays in the row as the peer, for scale.
 """
 
 from __future__ import annotations
@@ -24,11 +26,13 @@ from common import Budget, Canned, budget, median_rate, median_times, row, run_a
 from dynamixel_sdk import COMM_SUCCESS, GroupSyncRead, GroupSyncWrite, PacketHandler, PortHandler
 
 from rigbridge.firmware_profiles import load_profile
+from rigbridge.rig.connect import cycle_wire_s
 from rigbridge.servo.ports import UrlPortHandler
 from rigbridge.sim import ManualClock, PtyServer, VirtualBus, VirtualServo, publish
 from rigbridge.sim.protocol2 import BROADCAST_ID, Instruction, encode_instruction
 
 GOAL_POSITION, PRESENT_POSITION, TORQUE = 116, 132, 64
+FASTEST_WIRE_BPS = 4_000_000  # the X series' highest baud rate (e-Manual, Baud Rate)
 SWEEP_PACKETS, SWEEP_TICKS, CYCLE_S = 400, 600, 0.005
 
 
@@ -131,14 +135,14 @@ def rows(quick: bool = False, *, smoke: bool = False, seconds: float | None = No
     for count in (3, 12):
         rates = measure(count, spend)
         target = count == 12
-        met = rates["sim only"] > rates["SDK only"] if target else None
-        note = ""
-        if met is False:
-            note = (f"the virtual bus takes {1e6 / rates['sim only']:.0f} us to answer a cycle that dynamixel-sdk "
-                    f"builds and parses in {1e6 / rates['SDK only']:.0f} us")
+        wire_s = cycle_wire_s(count, FASTEST_WIRE_BPS)
+        met = 1 / rates["sim only"] < wire_s if target else None
+        note = (f"{1e6 / rates['sim only']:.0f} us a cycle against {wire_s * 1e6:.0f} us on the wire at 4 Mbps"
+                if target else "")
         out.append(row(f"sim throughput, {count} servos: sim only", rates["sim only"], "cycles/s",
                        peer="dynamixel-sdk build + parse (SDK only)", peer_value=rates["SDK only"],
-                       target=">= 1x peer" if target else None, met=met, note=note))
+                       target=f"> {1 / wire_s:.0f} cycles/s (the wire at 4 Mbps)" if target else None, met=met,
+                       note=note))
         for transport in ("in-process", "pty"):
             out.append(row(f"sim throughput, {count} servos: SDK + sim over {transport}", rates[transport],
                            "cycles/s"))

@@ -72,12 +72,22 @@ class Intervention:
 
 @dataclass(frozen=True)
 class Command:
-    """What one tick sends: Goal Position ticks per servo id, and the values they stand for."""
+    """What one tick sends: Goal Position ticks per servo id, and the values they stand for.
+
+    A command is planned from the guard's state (``Guard.plan``) and becomes that state when it
+    is committed, as it is sent (``Guard.commit``); ``notes`` are its interventions, counted then.
+    """
 
     t_s: float
     goals: dict[int, int]
     values: np.ndarray  # every Dof of the body, as sent (read back from the rounded ticks)
     asked: np.ndarray | None = None  # every Dof as asked, driven Dofs by their Couplings
+    notes: tuple[Intervention, ...] = ()
+    planned_from: int = 0  # the guard's state version it was planned from
+    next_last: np.ndarray | None = None  # where the next tick starts (the values before rounding)
+    next_velocity: np.ndarray | None = None
+    next_target: np.ndarray | None = None  # the limited target, for the next tick's braking
+    keeps_target: bool = False  # no feasible range: the previous target stays
 
 
 class Guard:
@@ -95,6 +105,7 @@ class Guard:
         self.body = body
         self.calibration = calibration
         self.dt_s = 0.0
+        self._version = 0  # changes with every start, commit and rate: a plan holds for one state
         self.set_rate(rate_hz)
         self.strict = strict
         self.counts: Counter[tuple[str, str]] = Counter()
@@ -126,12 +137,14 @@ class Guard:
         self.last: np.ndarray | None = None  # values last sent
         self._last_target: np.ndarray | None = None  # the previous tick's limited target
         self._velocity = np.zeros(len(names))
+        self._pending: list[Intervention] = []  # the interventions of the command being planned
 
     def set_rate(self, rate_hz: float) -> None:
         """Another control rate: every later ``step`` is one tick of ``1 / rate_hz`` seconds."""
         if not rate_hz > 0:
             raise ValueError(f"rate_hz must be positive, not {rate_hz}")
         self.dt_s = 1.0 / rate_hz
+        self._version += 1
 
     def reached(self, requests: np.ndarray, by_param: np.ndarray | None = None) -> bool:
         """Whether what was last sent is what the guard will keep sending for this request:
@@ -174,18 +187,47 @@ class Guard:
         self.last = np.where(measured_driven, values, last)
         self._last_target = None
         self._velocity = np.zeros_like(self.last)
+        self._version += 1
 
     def step(self, requests: np.ndarray, by_param: np.ndarray | None = None, t_s: float = 0.0) -> Command:
-        """One control tick towards the requested posture (values or parameters per Dof)."""
+        """One control tick towards the requested posture (values or parameters per Dof):
+        planned and committed at once."""
+        return self.commit(self.plan(requests, by_param, t_s))
+
+    def plan(self, requests: np.ndarray, by_param: np.ndarray | None = None, t_s: float = 0.0) -> Command:
+        """The next tick's command from the guard's present state, which it leaves as it is; it
+        holds only for that state (``is_current``) and takes effect with ``commit``."""
+        self._pending = []
         last = self._sent_last
         asked = self._resolve(np.asarray(requests, dtype=float), by_param=by_param)
         target = self._limit(asked, np.asarray(requests, dtype=float), by_param, t_s)
         if target is None:  # no feasible range: stay where we are
-            return self._command(last, t_s, asked.values[0])
+            return self._command(last, t_s, asked.values[0], None)
         paced = self._pace(target, t_s)
-        self._last_target = target
         safe = self._path(paced, t_s)
-        return self._command(safe, t_s, asked.values[0])
+        return self._command(safe, t_s, asked.values[0], target)
+
+    @property
+    def version(self) -> int:
+        """Changes whenever the state a tick is planned from changes (start, commit, rate)."""
+        return self._version
+
+    def is_current(self, command: Command) -> bool:
+        """Whether ``command`` was planned from the guard's present state."""
+        return command.planned_from == self._version
+
+    def commit(self, command: Command) -> Command:
+        """The command is being sent: it becomes the state the next tick starts from, and its
+        interventions are counted. Refuses a command planned from another state."""
+        if not self.is_current(command) or command.next_last is None or command.next_velocity is None:
+            raise RuntimeError("this command was not planned from the guard's present state: plan it again")
+        self.last, self._velocity = command.next_last, command.next_velocity
+        if not command.keeps_target:
+            self._last_target = command.next_target
+        self._version += 1
+        for event in command.notes:
+            self._count(event)
+        return command
 
     def _resolve(self, values: np.ndarray, clamp: bool = False, by_param: np.ndarray | None = None) -> Resolved:
         return self.body.resolve(np.atleast_2d(values), by_param, clamp=clamp)
@@ -317,7 +359,7 @@ class Guard:
 
     # ---- ticks ------------------------------------------------------------------------------
 
-    def _command(self, values: np.ndarray, t_s: float, asked: np.ndarray) -> Command:
+    def _command(self, values: np.ndarray, t_s: float, asked: np.ndarray, target: np.ndarray | None) -> Command:
         """Stage 4: ticks, the calibrated and the servo's own clamps, rounding inwards."""
         goals: dict[int, int] = {}
         names = self.body.dof_names
@@ -340,9 +382,9 @@ class Guard:
         # The next tick starts from the value before rounding: starting from the rounded one
         # would lose a fraction of a tick every tick and run slow.
         previous = self.last
-        self.last = values
-        self._velocity = (values - previous) / self.dt_s if previous is not None else np.zeros_like(values)
-        return Command(t_s, goals, sent, asked)
+        velocity = (values - previous) / self.dt_s if previous is not None else np.zeros_like(values)
+        return Command(t_s, goals, sent, asked, tuple(self._pending), self._version, values, velocity, target,
+                       keeps_target=target is None)
 
     def _allowed_range(self, servo: ServoMap, own: tuple[int, int] | None) -> tuple[int, int]:
         """The whole ticks a goal of this servo may take: inside the calibrated range and the
@@ -409,8 +451,11 @@ class Guard:
     # ---- audit ------------------------------------------------------------------------------
 
     def _note(self, t_s: float, dof: str, asked: float, given: float, reason: str, detail: str = "") -> None:
-        self.counts[(dof, reason)] += 1
-        event = Intervention(t_s, dof, float(asked), float(given), reason, detail)
+        """An intervention of the command being planned (counted when it is committed)."""
+        self._pending.append(Intervention(t_s, dof, float(asked), float(given), reason, detail))
+
+    def _count(self, event: Intervention) -> None:
+        self.counts[(event.dof, event.reason)] += 1
         if len(self.interventions) < self._keep:
             self.interventions.append(event)
         LOG.debug("%s", event)

@@ -18,7 +18,7 @@ import numpy as np
 from rigbridge.errors import BusError, LimitError, RigFault
 from rigbridge.motion import Motion, Trajectory
 from rigbridge.rig.recorder import Recorder
-from rigbridge.rig.rig import Rig, RunStats, Tick
+from rigbridge.rig.rig import Rig, RunStats, Tick, Upcoming
 from rigbridge.rig.ticker import Ticker
 
 LOG = logging.getLogger("rigbridge.rig")
@@ -51,11 +51,22 @@ def play(rig: Rig, motion: Motion, *, record: str | Path | None = None, speed: f
             rig.guard.clear_audit()  # the summary is the motion's; the first tick clamps again if need be
         rig.start_commanding()
         ticker = Ticker(rig.clock, rig.rate_hz, last=total - 1)
+        def time_of(index: int) -> float:
+            return trajectory.start_s + index * ticker.period_s * speed
+
+        def request_at(index: int) -> Upcoming:
+            requests, by_param = trajectory.requests(np.array((time_of(index),)))
+            return Upcoming(requests[0], by_param, time_of(index))
+
+        upcoming: Upcoming | None = None
         while not ticker.done:
             slot = ticker.wait()
-            t_s = trajectory.start_s + slot.t_s * speed
-            requests, by_param = trajectory.requests(np.array((t_s,)))
-            tick = rig.tick(requests[0], by_param, t_s)
+            on_time = upcoming is not None and upcoming.t_s == time_of(slot.index)  # no tick was skipped
+            now = upcoming if upcoming is not None and on_time else request_at(slot.index)
+            # The next tick's request, so that the rig plans it while this tick's replies arrive.
+            upcoming = request_at(slot.index + 1) if slot.index < total - 1 else None
+            t_s = now.t_s
+            tick = rig.tick(now.requests, now.by_param, t_s, upcoming=upcoming)
             stats.ticks += 1
             stats.track(rig.body.dof_names, tick.sent, tick.measured)
             if recorder is not None:

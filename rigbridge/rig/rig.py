@@ -23,8 +23,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rigbridge.calibration import Calibration, check_calibration
-from rigbridge.errors import BusError, RigFault, ServoTimeout
-from rigbridge.guard import Guard
+from rigbridge.errors import BusError, RigbridgeError, RigFault, ServoTimeout
+from rigbridge.guard import Command, Guard
 from rigbridge.model import Body, Posture
 from rigbridge.rig.clock import Clock, SystemClock
 from rigbridge.rig.connect import arm_watchdogs, check_servos, configure, disarm_watchdogs, wire_note
@@ -51,6 +51,32 @@ class Tick:
     asked: np.ndarray
     sent: np.ndarray
     measured: np.ndarray
+
+
+@dataclass(frozen=True)
+class Upcoming:
+    """The request of the tick after this one, for the rig to plan while the wire works."""
+
+    requests: np.ndarray
+    by_param: np.ndarray | None
+    t_s: float
+
+    def same_as(self, requests: np.ndarray, by_param: np.ndarray | None, t_s: float) -> bool:
+        if t_s != self.t_s:
+            return False
+        if by_param is None or self.by_param is None:
+            if by_param is not self.by_param:
+                return False
+        elif not np.array_equal(by_param, self.by_param):
+            return False
+        return bool(np.array_equal(requests, self.requests, equal_nan=True))
+
+
+@dataclass(frozen=True)
+class _Planned:
+    request: Upcoming
+    outcome: Command | BaseException
+    version: int  # the guard's state it was planned from
 
 
 @dataclass
@@ -110,6 +136,7 @@ class Rig:
         self._armed = False
         self._last_packet_s: float | None = None  # clock time just before the last tick's packets
         self.watchdog_trips = 0
+        self._planned: _Planned | None = None  # the next tick's command, planned ahead
         self.closed = False
 
     @classmethod
@@ -158,12 +185,15 @@ class Rig:
 
     def _read_ticks(self) -> dict[int, int]:
         ticks = self.bus.sync_read("Present Position", self.ids)
+        self._check_alerts()
+        return ticks
+
+    def _check_alerts(self) -> None:
         alerts = self.bus.alerts
         if alerts:
             troubled = [sid for sid in self.ids if alerts.get(sid)]
             if troubled:
                 raise self._hardware_fault(troubled[0], list(alerts[troubled[0]]))
-        return ticks
 
     def _dof_of(self, sid: int) -> str:
         return self.calibration.dofs[self.ids.index(sid)]
@@ -214,24 +244,52 @@ class Rig:
 
     # ---- one tick ---------------------------------------------------------------------------
 
-    def tick(self, requests: np.ndarray, by_param: np.ndarray | None, t_s: float) -> Tick:
+    def tick(self, requests: np.ndarray, by_param: np.ndarray | None, t_s: float, *,
+             upcoming: Upcoming | None = None) -> Tick:
         """Guard, send, read back: the one path from a wanted posture to the servos.
 
         Call it at the control rate to stream a posture (a live window, a remote client). The
         first tick arms the Bus Watchdog; a tick after a pause first checks it (module doc).
+        ``upcoming`` is the next tick's request, when the caller knows it (a motion does): its
+        command is planned while this tick's status packets are on the wire, and sent by the
+        next tick if nothing has changed the guard's state in between (else planned again).
         """
         if not self._armed:
             self._arm()
-        command = self.guard.step(requests, by_param, t_s)
+        command = self._planned_command(requests, by_param, t_s)
         # Checked after the guard's work, right before sending: the silence the servos count
         # runs from the last packet they got to the one about to go.
         if self._last_packet_s is not None and self.clock.now_s() - self._last_packet_s > self._pause_s:
             if self._after_pause(self.clock.now_s() - self._last_packet_s):
-                command = self.guard.step(requests, by_param, t_s)  # from where the joints stopped
+                command = self.guard.plan(requests, by_param, t_s)  # from where the joints stopped
+        self.guard.commit(command)
         self._last_packet_s = self.clock.now_s()
         self.bus.sync_write("Goal Position", command.goals)
-        measured = self._measure(self._read_ticks(), command.values)
+        self._planned = None
+        plan_next = None if upcoming is None else (lambda: self._plan_ahead(upcoming))
+        ticks = self.bus.sync_read("Present Position", self.ids, while_waiting=plan_next)
+        self._check_alerts()
+        measured = self._measure(ticks, command.values)
         return Tick(t_s, command.asked if command.asked is not None else command.values, command.values, measured)
+
+    def _planned_command(self, requests: np.ndarray, by_param: np.ndarray | None, t_s: float) -> Command:
+        """The command planned ahead for this very request, if the guard is still in the state
+        it was planned from; else a new plan."""
+        ahead, self._planned = self._planned, None
+        if ahead is not None and ahead.version == self.guard.version and ahead.request.same_as(requests, by_param, t_s):
+            if isinstance(ahead.outcome, BaseException):
+                raise ahead.outcome  # e.g. a refusal in strict mode, met when its tick comes
+            return ahead.outcome
+        return self.guard.plan(requests, by_param, t_s)
+
+    def _plan_ahead(self, upcoming: Upcoming) -> None:
+        """While the status packets arrive: the next tick's command, from the state just sent."""
+        outcome: Command | BaseException
+        try:
+            outcome = self.guard.plan(upcoming.requests, upcoming.by_param, upcoming.t_s)
+        except RigbridgeError as refusal:
+            outcome = refusal
+        self._planned = _Planned(upcoming, outcome, self.guard.version)
 
     def _after_pause(self, pause_s: float) -> bool:
         """Ask the watchdogs whether the pause tripped them; if so, clear and re-arm them and

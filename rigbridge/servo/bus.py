@@ -161,9 +161,12 @@ class ServoBus(ABC):
     # ---- group transfers -------------------------------------------------------------------
 
     @abstractmethod
-    def sync_read(self, name: str, ids: Iterable[int], *, fast: bool | None = None) -> dict[int, int]:
+    def sync_read(self, name: str, ids: Iterable[int], *, fast: bool | None = None,
+                  while_waiting: Callable[[], None] | None = None) -> dict[int, int]:
         """One register of many servos in one transaction; ``fast``: Fast Sync Read (None: where
-        it works, True: insist, False: never)."""
+        it works, True: insist, False: never). ``while_waiting`` is called once, after the
+        request has gone out and before the replies are collected: work done while the status
+        packets are on the wire (it must not use the bus)."""
 
     @abstractmethod
     def sync_write(self, name: str, values: Mapping[int, int]) -> None:

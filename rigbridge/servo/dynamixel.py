@@ -183,8 +183,9 @@ class DynamixelBus(ServoBus):
 
     # ---- group transfers -------------------------------------------------------------------
 
-    def sync_read(self, name: str, ids: Iterable[int], *, fast: bool | None = None) -> dict[int, int]:
-        return self._groups.sync_read(name, ids, fast=fast)
+    def sync_read(self, name: str, ids: Iterable[int], *, fast: bool | None = None,
+                  while_waiting: Callable[[], None] | None = None) -> dict[int, int]:
+        return self._groups.sync_read(name, ids, fast=fast, while_waiting=while_waiting)
 
     def sync_write(self, name: str, values: Mapping[int, int]) -> None:
         self._groups.sync_write(name, values)

@@ -79,24 +79,32 @@ class GroupTransfers:
 
     # ---- group reads -----------------------------------------------------------------------
 
-    def sync_read(self, name: str, ids: Iterable[int], *, fast: bool | None = None) -> dict[int, int]:
+    def sync_read(self, name: str, ids: Iterable[int], *, fast: bool | None = None,
+                  while_waiting: Callable[[], None] | None = None) -> dict[int, int]:
         """One register of many servos in one transaction (Protocol 2.0).
 
         ``fast``: None uses Fast Sync Read (one status packet for all) when every servo's
         profile has it and it worked the first time it was tried on this bus (the probe; a
         failed probe falls back to Sync Read for good); True insists, False never. Protocol 1.0
         servos have no sync read: they are read one by one. When a servo does not answer, each
-        servo is pinged to name the missing one.
+        servo is pinged to name the missing one. ``while_waiting`` runs once, right after the
+        first request went out (see ServoBus.sync_read).
         """
         ids = tuple(dict.fromkeys(ids))
         if not ids:
+            if while_waiting is not None:
+                while_waiting()
             return {}
+        waiting = _Once(while_waiting) if while_waiting is not None else None
         plan = self._read_plans.get((name, ids))
         if plan is None or plan.group.port is not self.link.port:
             plan = self._read_plan(name, ids)
         if not plan.sync:
             self.link.counters["sync_read_fallbacks"] += 1
-            return {i: int(self.registers.read(name, i)) for i in ids}
+            values = {i: int(self.registers.read(name, i)) for i in ids}
+            if waiting is not None:
+                waiting()
+            return values
         if fast and plan.lacks_fast is not None:
             model = self.link.models[plan.lacks_fast].name
             raise BusError(f"{plan.fast_what}: servo {plan.lacks_fast} ({model}) has no Fast Sync Read",
@@ -105,12 +113,12 @@ class GroupTransfers:
         if fast or (fast is None and plan.lacks_fast is None and self.fast_sync_read is not False):
             probing = fast is None and self.fast_sync_read is None
             try:
-                blocks = self._fast_read(plan, probe=probing)
+                blocks = self._fast_read(plan, probe=probing, while_waiting=waiting)
             except BusError:
                 if not probing:
                     raise
                 # Unsupported, or a servo is missing? Only a Sync Read that works says which.
-                blocks = self._group_read(plan.what, plan.group.txPacket, plan.expect)
+                blocks = self._group_read(plan.what, plan.group.txPacket, plan.expect, waiting)
                 self.link.counters["sync_reads"] += 1
                 self._fast_verdict(False, plan.what)
             else:
@@ -118,7 +126,7 @@ class GroupTransfers:
                     self._fast_verdict(True, plan.what)
                 self.link.counters["fast_sync_reads"] += 1
         if blocks is None:
-            blocks = self._group_read(plan.what, plan.group.txPacket, plan.expect)
+            blocks = self._group_read(plan.what, plan.group.txPacket, plan.expect, waiting)
             self.link.counters["sync_reads"] += 1
         unpack = plan.unpack
         return {i: unpack(blocks[i]) for i in ids}
@@ -175,9 +183,11 @@ class GroupTransfers:
             out[i, name] = item.decode(int.from_bytes(bytes(blocks[i][at:at + item.size]), "little"))
         return out
 
-    def _group_read(self, what: str, send: Callable[[], int], expect: list[tuple[int, int]]) -> Blocks:
+    def _group_read(self, what: str, send: Callable[[], int], expect: list[tuple[int, int]],
+                    while_waiting: Callable[[], None] | None = None) -> Blocks:
         """Send a group read (the SDK's packet), then collect each servo's status packet with
-        the SDK's ``readRx``, keeping the error bytes the SDK's group classes drop."""
+        the SDK's ``readRx``, keeping the error bytes the SDK's group classes drop;
+        ``while_waiting`` runs between the two (the replies wait in the port's buffer)."""
         if self.registers.return_levels:
             for i, _ in expect:
                 self.registers.check_answers(i, what)
@@ -193,6 +203,8 @@ class GroupTransfers:
                 try:  # the happy path without a context manager: it runs every cycle
                     result = send()
                     if result == COMM_SUCCESS:
+                        if while_waiting is not None:
+                            while_waiting()
                         for i, length in expect:
                             data, result, error = read_rx(port, i, length)
                             if result != COMM_SUCCESS:
@@ -212,9 +224,10 @@ class GroupTransfers:
                 link.count_failure(result, attempt < link.retries)
             raise self._group_failure(what, [i for i, _ in expect], failed, result)
 
-    def _fast_read(self, plan: _SyncReadPlan, probe: bool = False) -> Blocks:
+    def _fast_read(self, plan: _SyncReadPlan, probe: bool = False,
+                   while_waiting: Callable[[], None] | None = None) -> Blocks:
         """Fast Sync Read: one status packet, ID 0xFE, holding [error, id, data, crc] per servo.
-        A probe is one try."""
+        A probe is one try; ``while_waiting`` runs between request and reply."""
         ids, size, what = plan.ids, plan.item.size, plan.fast_what
         if self.registers.return_levels:
             for i in ids:
@@ -229,6 +242,8 @@ class GroupTransfers:
                 with link.sdk(what):
                     result = plan.group.fastSyncReadTxPacket()
                     if result == COMM_SUCCESS:
+                        if while_waiting is not None:
+                            while_waiting()
                         raw, result, _ = link.packets.fastSyncReadRx(link.port, BROADCAST_ID, segment * len(ids))
                 if result == COMM_SUCCESS:
                     entries = {raw[k + 1]: (raw[k], raw[k + 2:k + 2 + size]) for k in range(0, len(raw), segment)
@@ -365,3 +380,18 @@ def _codec(item: ControlItem) -> tuple[Unpack, Pack]:
         return list((value & mask).to_bytes(size, "little")) if low <= value <= high else None
 
     return unpack, pack
+
+
+class _Once:
+    """Calls ``work`` the first time it is called, then never again: a retried read does not
+    repeat the work done while the first request was on the wire."""
+
+    __slots__ = ("work",)
+
+    def __init__(self, work: Callable[[], None] | None):
+        self.work = work
+
+    def __call__(self) -> None:
+        work, self.work = self.work, None
+        if work is not None:
+            work()
