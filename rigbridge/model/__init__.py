@@ -13,9 +13,10 @@ from rigbridge.model.curves import (
 from rigbridge.model.dof import CurveInput, Dof, DofKind, SlidingCurve
 from rigbridge.model.joint import GraphicObject, Joint, JointType
 from rigbridge.model.limits import Coupling, Modifier
+from rigbridge.model.plan import OnePosture, PosturePlan
 
 __all__ = [
     "Body", "Constant", "Coupling", "Curve", "Curve3", "CurveInput", "Dof", "DofKind",
-    "DofReport", "GraphicObject", "Joint", "JointType", "Linear", "Modifier", "PiecewiseLinear",
-    "Polynomial", "Posture", "Resolved", "SimmSpline", "SlidingCurve",
+    "DofReport", "GraphicObject", "Joint", "JointType", "Linear", "Modifier", "OnePosture",
+    "PiecewiseLinear", "Polynomial", "Posture", "PosturePlan", "Resolved", "SimmSpline", "SlidingCurve",
 ]

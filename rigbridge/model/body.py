@@ -7,8 +7,9 @@ once. A single ``Posture`` is the same pass with one row.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from graphlib import CycleError, TopologicalSorter
 from typing import NamedTuple
 
@@ -17,7 +18,9 @@ import numpy as np
 from rigbridge.errors import DependencyCycleError, InfeasiblePostureError, ModelError, PostureError
 from rigbridge.model.dof import CurveInput, Dof
 from rigbridge.model.joint import Joint
+from rigbridge.model.kinematics import ForwardKinematics
 from rigbridge.model.limits import Coupling, Modifier
+from rigbridge.model.plan import PosturePlan
 
 
 class Resolved(NamedTuple):
@@ -214,27 +217,33 @@ class Body:
         """LIM of every joint: values (..., n_dofs) -> (..., n_joints, 4, 4)."""
         return np.stack(self._joint_lim_list(values), axis=-3)
 
+    @cached_property
+    def _kinematics(self) -> ForwardKinematics:
+        """The compiled forward kinematics (model/kinematics.py), compiled on first use."""
+        return ForwardKinematics(self)
+
     def gims(self, values: np.ndarray) -> np.ndarray:
         """GIM of every joint, composed from the root: (..., n_dofs) -> (..., n_joints, 4, 4).
 
-        Vectorized over postures: the only Python loop is over joints. Each joint's matrices
-        stay a contiguous array until the one stack at the end (products of strided slices of
-        the result are several times slower).
+        By the compiled plan: one posture in plain Python floats (``gims_one``), more postures
+        vectorized, each step one numpy call over all of them. The same GIMs as composing
+        ``joint_lims`` from the root, which the tests hold them to.
         """
-        lims = self._joint_lim_list(values)
-        composed: list[np.ndarray] = []
-        for j, parent in enumerate(self._parent_index):
-            composed.append(lims[j] if parent < 0 else composed[parent] @ lims[j])
-        return np.stack(composed, axis=-3)
+        values = np.asarray(values, dtype=float)
+        if values.ndim == 1:
+            return self._kinematics.gims_one(values.tolist())
+        flat = self._kinematics.gims_many(values.reshape(-1, values.shape[-1]))
+        return flat.reshape(*values.shape[:-1], *flat.shape[1:])
+
+    def gims_one(self, values: Sequence[float]) -> np.ndarray:
+        """GIM of every joint at one posture: n_dofs floats -> (n_joints, 4, 4), without numpy
+        until the one array at the end (a rig's tick, a preview frame)."""
+        return self._kinematics.gims_one(values)
 
     def graphic_gims(self, values: np.ndarray) -> dict[str, np.ndarray]:
         """GIM of every graphic object ("joint.object" -> (..., 4, 4)): joint GIM . own LIM."""
         joint_gims = self.gims(values)
-        return {
-            f"{joint.name}.{g.name}": joint_gims[..., j, :, :] @ g.lim()
-            for j, joint in enumerate(self.joints)
-            for g in joint.graphics
-        }
+        return {key: joint_gims[..., j, :, :] @ lim for key, j, lim in self._kinematics.graphic_lims}
 
     def dof_frames(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For one posture, every Dof's frame in world coordinates: (placed, moved), each
@@ -257,6 +266,13 @@ class Body:
     def joint_index(self, name: str) -> int:
         self.joint(name)
         return self._joint_index[name]
+
+    # ---- one posture at a time ----------------------------------------------------------
+
+    @cached_property
+    def plan(self) -> PosturePlan:
+        """``resolve`` for one posture in plain Python (model/plan.py), compiled on first use."""
+        return PosturePlan(self)
 
 
 class DofReport(NamedTuple):

@@ -6,11 +6,16 @@ numpy array of any shape and returns the same shape, so a whole trajectory is on
 
 Outside its knots a curve extrapolates linearly, as OpenSim's SimmSpline does: a posture a
 little beyond the data gets a plausible value instead of an error or a cubic blow-up.
+
+``at`` evaluates one float in plain Python, for the one-posture path (model/plan.py) where
+numpy's cost per call would dominate. It repeats the IEEE operations of ``__call__`` in the
+same order, so the two agree to the last bit, NaN and infinities included.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from bisect import bisect_right
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,6 +42,10 @@ class Curve(ABC):
     @abstractmethod
     def __call__(self, x: ArrayLike) -> ArrayLike:
         """Evaluate at x (float or array)."""
+
+    def at(self, x: float) -> float:
+        """Evaluate at one float without numpy. Every curve here overrides this fallback."""
+        return float(self(x))
 
     def rescaled(self, x_factor: float, y_factor: float) -> Curve:
         """The same curve with its input and output in other units.
@@ -65,6 +74,9 @@ class Constant(Curve):
     def __call__(self, x: ArrayLike) -> ArrayLike:
         return _as_output(x, np.full(np.shape(x), float(self.value)))
 
+    def at(self, x: float) -> float:
+        return float(self.value)
+
     def reparametrised(self, x_factor: float, x_offset: float = 0.0,
                        y_factor: float = 1.0, y_offset: float = 0.0) -> Constant:
         return Constant(self.value * y_factor + y_offset)
@@ -77,6 +89,9 @@ class Linear(Curve):
 
     def __call__(self, x: ArrayLike) -> ArrayLike:
         return _as_output(x, self.slope * _as_input(x) + self.intercept)
+
+    def at(self, x: float) -> float:
+        return float(self.slope * x + self.intercept)
 
     def reparametrised(self, x_factor: float, x_offset: float = 0.0,
                        y_factor: float = 1.0, y_offset: float = 0.0) -> Linear:
@@ -98,6 +113,13 @@ class Polynomial(Curve):
 
     def __call__(self, x: ArrayLike) -> ArrayLike:
         return _as_output(x, np.polyval(self.coefficients, _as_input(x)))
+
+    def at(self, x: float) -> float:
+        # Horner's rule from 0, as np.polyval runs it: 0 * x first, so x = inf gives NaN there too.
+        y = 0.0
+        for c in self.coefficients:
+            y = y * x + c
+        return y
 
     def reparametrised(self, x_factor: float, x_offset: float = 0.0,
                        y_factor: float = 1.0, y_offset: float = 0.0) -> Polynomial:
@@ -155,6 +177,10 @@ class _KnotCurve(Curve):
         """Index k of the segment [x_k, x_k+1] that holds x, clipped to the end segments."""
         return np.clip(np.searchsorted(self._x, x, side="right") - 1, 0, len(self._x) - 2)
 
+    def _segment_at(self, x: float) -> int:
+        """``_segment`` of one float (a NaN, like searchsorted's, lands in the last segment)."""
+        return min(max(bisect_right(self.x, x) - 1, 0), len(self.x) - 2)
+
     def reparametrised(self, x_factor: float, x_offset: float = 0.0,
                        y_factor: float = 1.0, y_offset: float = 0.0) -> _KnotCurve:
         # The curves through knots are unchanged by a straight-line change of x (a mirror
@@ -178,6 +204,11 @@ class PiecewiseLinear(_KnotCurve):
         y0, y1 = self._y[k], self._y[k + 1]
         return _as_output(x, y0 + (u - x0) * (y1 - y0) / (x1 - x0))
 
+    def at(self, x: float) -> float:
+        k = self._segment_at(x)
+        x0, y0 = self.x[k], self.y[k]
+        return y0 + (x - x0) * (self.y[k + 1] - y0) / (self.x[k + 1] - x0)
+
 
 @dataclass(frozen=True)
 class SimmSpline(_KnotCurve):
@@ -194,6 +225,8 @@ class SimmSpline(_KnotCurve):
     _b: np.ndarray = field(init=False, repr=False, compare=False)
     _c: np.ndarray = field(init=False, repr=False, compare=False)
     _d: np.ndarray = field(init=False, repr=False, compare=False)
+    # Per knot k, (x_k, y_k, b_k, c_k, d_k) as Python floats: what ``at`` reads.
+    _pieces: tuple[tuple[float, float, float, float, float], ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -201,6 +234,8 @@ class SimmSpline(_KnotCurve):
         object.__setattr__(self, "_b", b)
         object.__setattr__(self, "_c", c)
         object.__setattr__(self, "_d", d)
+        pieces = zip(self.x, self.y, b.tolist(), c.tolist(), d.tolist())
+        object.__setattr__(self, "_pieces", tuple(pieces))
 
     def __call__(self, x: ArrayLike) -> ArrayLike:
         u = _as_input(x)
@@ -211,6 +246,14 @@ class SimmSpline(_KnotCurve):
         y = np.where(u < first, self._y[0] + (u - first) * self._b[0], y)
         y = np.where(u > last, self._y[-1] + (u - last) * self._b[-1], y)
         return _as_output(x, y)
+
+    def at(self, x: float) -> float:
+        if x < self.x[0] or x > self.x[-1]:
+            x0, y0, b, _, _ = self._pieces[0 if x < self.x[0] else -1]
+            return y0 + (x - x0) * b
+        x0, y0, b, c, d = self._pieces[self._segment_at(x)]
+        dx = x - x0
+        return y0 + dx * (b + dx * (c + dx * d))
 
 
 def _fmm_coefficients(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -275,6 +318,10 @@ class Curve3:
         return np.stack(
             [np.broadcast_to(c(u), u.shape) for c in (self.x, self.y, self.z)], axis=-1
         )
+
+    def at(self, s: float) -> tuple[float, float, float]:
+        """The point of the path at one float input, without numpy."""
+        return self.x.at(s), self.y.at(s), self.z.at(s)
 
     def rescaled(self, x_factor: float, y_factor: float) -> Curve3:
         return Curve3(*(c.rescaled(x_factor, y_factor) for c in (self.x, self.y, self.z)))

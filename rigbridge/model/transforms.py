@@ -5,6 +5,9 @@ Angles in these kernels are radians; the rest of the model speaks degrees.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 
@@ -17,22 +20,28 @@ def translation(offset_mm: npt.ArrayLike) -> np.ndarray:
     return out
 
 
+def rodrigues(axis: Sequence[float] | np.ndarray, cos: Any, sin: Any) -> tuple[Any, ...]:
+    """The nine entries of R(axis, angle), row by row, from the angle's cosine and sine.
+
+    Plain arithmetic, so it takes floats (the one-posture kinematics) or arrays alike.
+    """
+    x, y, z = axis
+    c, s = cos, sin
+    t = 1.0 - c
+    return (
+        c + x * x * t, x * y * t - z * s, x * z * t + y * s,
+        y * x * t + z * s, c + y * y * t, y * z * t - x * s,
+        z * x * t - y * s, z * y * t + x * s, c + z * z * t,
+    )
+
+
 def rotation(axis: npt.ArrayLike, angle_rad: npt.ArrayLike) -> np.ndarray:
     """R(axis, angle) by Rodrigues' formula: unit axis (3,), angles (...) -> (..., 4, 4)."""
     angle_rad = np.asarray(angle_rad, dtype=float)
-    x, y, z = np.asarray(axis, dtype=float)
-    c, s = np.cos(angle_rad), np.sin(angle_rad)
-    t = 1.0 - c
+    entries = rodrigues(np.asarray(axis, dtype=float), np.cos(angle_rad), np.sin(angle_rad))
     out = np.zeros((*angle_rad.shape, 4, 4))
-    out[..., 0, 0] = c + x * x * t
-    out[..., 0, 1] = x * y * t - z * s
-    out[..., 0, 2] = x * z * t + y * s
-    out[..., 1, 0] = y * x * t + z * s
-    out[..., 1, 1] = c + y * y * t
-    out[..., 1, 2] = y * z * t - x * s
-    out[..., 2, 0] = z * x * t - y * s
-    out[..., 2, 1] = z * y * t + x * s
-    out[..., 2, 2] = c + z * z * t
+    for k, entry in enumerate(entries):
+        out[..., k // 3, k % 3] = entry
     out[..., 3, 3] = 1.0
     return out
 
