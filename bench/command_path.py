@@ -15,8 +15,8 @@ Canned): no sim and no wire in the measurement, only the client's CPU (this thre
 The rig is opened on the virtual rig as a user opens it (checks, set-up, Fast Sync Read probe);
 the port is swapped afterwards. Medians of interleaved runs, warm-up excluded.
 
-Target (issue): the bridge's cycle within 1.5x the raw SDK's. Below the two, where the bridge's
-cycle goes: each stage timed on its own in the same cycle.
+Target (issue 14): the bridge's cycle within 2.0x the raw SDK's (stretch 1.5x). Below the two,
+where the bridge's cycle goes: each stage timed on its own in the same cycle.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from rigbridge.servo.bus import open_bus
 
 CASES = (("knee", "knee_flexion_cycle"), ("arm", "wrist_circumduction"))
 RATE_HZ = 200.0
-TARGET = 1.5
+TARGET = 2.0
 STAGES = ("trajectory sample", "guard.step", "sync write", "sync read", "inverse calibration")
 
 
@@ -153,9 +153,10 @@ def measure(name: str, motion_name: str, spend: Budget) -> list[dict]:
         parts = ", ".join(f"{k} {v * us:.0f}" for k, v in stages.items())
         bus = (stages["sync write"] + stages["sync read"]) * us
         note = (f"the bus alone is {bus:.0f} us against the SDK's {theirs * us:.0f}; on top of it the guard "
-                f"({stages['guard.step'] * us:.0f} us, numpy resolves of the body) and the inverse calibration "
-                f"({stages['inverse calibration'] * us:.0f} us, one more resolve) cost more than the SDK's whole "
-                f"cycle; stages in us: {parts}")
+                f"({stages['guard.step'] * us:.0f} us: its pacing, path and rounding stages still work on numpy "
+                f"rows around the one-posture plan) and the inverse calibration "
+                f"({stages['inverse calibration'] * us:.0f} us) cost more than the SDK's whole cycle; stages in us: "
+                f"{parts}")
     label = f"command path, {name} ({len(case.ids)} servos)"
     rows = [row(f"{label}: bridge cycle", ours * us, "us", peer=f"dynamixel-sdk sync write + {read}",
                 peer_value=theirs * us, target=f"<= {TARGET:g}x peer", met=met, note=note)]

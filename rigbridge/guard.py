@@ -32,6 +32,7 @@ import numpy as np
 from rigbridge.calibration import Calibration, ServoMap
 from rigbridge.errors import GuardError, LimitError
 from rigbridge.model import Body, CurveInput, Resolved
+from rigbridge.model.plan import OnePosture
 
 LOG = logging.getLogger("rigbridge.guard")
 
@@ -47,6 +48,7 @@ SERVO_LIMIT = "servo position limit"
 PATH_TOLERANCE = 0.05  # deg or mm: how far a straight segment may sag outside a curved edge
 PATH_SAMPLE_STEP = 0.25  # deg or mm between the samples that check a segment
 MAX_PATH_SAMPLES = 64
+PLAN_SAMPLES = 8  # up to this many samples a segment is checked one posture at a time (quicker than a batch)
 # Inward rounding moves a goal a tick at a time; a Modifier can move another Dof's limit as it
 # goes, so this bounds the rounds. A goal never needs more than a few ticks: more is a calibration
 # too coarse for the range, and the guard refuses.
@@ -101,9 +103,13 @@ class Guard:
     def __init__(self, body: Body, calibration: Calibration, *, rate_hz: float, strict: bool = False,
                  velocity_limits: Mapping[str, float] | None = None,
                  acceleration_limits: Mapping[str, float] | None = None,
-                 servo_limits: Mapping[int, tuple[int, int]] | None = None, keep: int = 10_000):
+                 servo_limits: Mapping[int, tuple[int, int]] | None = None, keep: int = 10_000,
+                 one_posture: bool = True):
         self.body = body
         self.calibration = calibration
+        # One posture at a time through the body's compiled plan (plain floats); False: through
+        # the batch path, as the property test that holds the two to one semantics does.
+        self._plan = body.plan if one_posture else None
         self.dt_s = 0.0
         self._version = 0  # changes with every start, commit and rate: a plan holds for one state
         self.set_rate(rate_hz)
@@ -119,6 +125,7 @@ class Guard:
         self._coupling_of = {body.dof_index(c.driven): (body.dof_index(c.driver), c) for c in body.couplings}
         self._v_max = self._per_dof("max_velocity_per_s", velocity_limits)
         self._a_max = self._per_dof("max_acceleration_per_s2", acceleration_limits)
+        self._v_max_list, self._a_max_list = self._v_max.tolist(), self._a_max.tolist()
         self._tick_bounds: dict[int, tuple[float, float, tuple[int, int] | None]] = {}
         self._allowed_ticks: dict[int, tuple[int, int]] = {}
         for _, servo in self._maps:
@@ -230,7 +237,11 @@ class Guard:
         return command
 
     def _resolve(self, values: np.ndarray, clamp: bool = False, by_param: np.ndarray | None = None) -> Resolved:
-        return self.body.resolve(np.atleast_2d(values), by_param, clamp=clamp)
+        if self._plan is None or (values.ndim == 2 and values.shape[0] != 1):
+            return self.body.resolve(np.atleast_2d(values), by_param, clamp=clamp)
+        one = self._plan.resolve(values.ravel().tolist(), None if by_param is None else by_param.tolist(), clamp)
+        return Resolved(np.array((one.values,)), np.array((one.params,)), np.array((one.lower,)),
+                        np.array((one.upper,)))
 
     def _limit(self, asked: Resolved, requests: np.ndarray, by_param: np.ndarray | None,
                t_s: float) -> np.ndarray | None:
@@ -304,6 +315,8 @@ class Guard:
     def _paced(self, target: np.ndarray) -> tuple[np.ndarray, list[str]]:
         """Every Dof one tick from ``last`` towards ``target`` within its limits, and, per Dof,
         which limit held it back."""
+        if self._plan is not None:
+            return self._paced_one(target)
         dt, last = self.dt_s, self._sent_last
         v_max, a_max = self._v_max, self._a_max
         wanted = (target - last) / dt
@@ -321,6 +334,31 @@ class Guard:
         step = np.where(np.abs(velocity * dt) > np.abs(target - last), target - last, velocity * dt)
         reason = [VELOCITY if abs(c - v) <= CHANGED else ACCELERATION for c, v in zip(capped, velocity)]
         return last + step, reason
+
+    def _paced_one(self, target: np.ndarray) -> tuple[np.ndarray, list[str]]:
+        """``_paced`` in plain floats, Dof by Dof, with the same operations in the same order
+        (tests/guard/test_one_posture.py holds the two to one result)."""
+        dt = self.dt_s
+        last_target = self._last_target.tolist() if self._last_target is not None else None
+        out: list[float] = []
+        reasons: list[str] = []
+        for i, (goal, last, v_max, a_max, speed) in enumerate(zip(target.tolist(), self._sent_last.tolist(),
+                                                                  self._v_max_list, self._a_max_list,
+                                                                  self._velocity.tolist())):
+            distance = goal - last
+            target_speed = abs(goal - last_target[i]) / dt if last_target is not None else 0.0
+            if a_max != math.inf:
+                half = a_max * dt / 2
+                stoppable = math.sqrt(half * half + 2.0 * a_max * abs(distance)) - half
+            else:
+                stoppable = math.inf
+            cap = min(v_max, stoppable + target_speed)
+            capped = min(max(distance / dt, -cap), cap)
+            velocity = min(max(capped, speed - a_max * dt), speed + a_max * dt)
+            moved = velocity * dt
+            out.append(last + (distance if abs(moved) > abs(distance) else moved))
+            reasons.append(VELOCITY if abs(capped - velocity) <= CHANGED else ACCELERATION)
+        return np.array(out), reasons
 
     def _path(self, goal: np.ndarray, t_s: float) -> np.ndarray:
         """Stage 3: go only as far along last -> goal as a straight segment stays inside."""
@@ -353,9 +391,13 @@ class Guard:
         return start + fractions * (end - start)
 
     def _segment_inside(self, start: np.ndarray, end: np.ndarray) -> bool:
-        resolved = self._resolve(self._samples(start, end))
+        samples = self._samples(start, end)
+        if self._plan is not None and len(samples) <= PLAN_SAMPLES:
+            return all(_inside(self._plan.resolve(sample)) for sample in samples.tolist())
+        resolved = self._resolve(samples)
         values = resolved.values
         return bool(np.all((values >= resolved.lower - PATH_TOLERANCE) & (values <= resolved.upper + PATH_TOLERANCE)))
+
 
     # ---- ticks ------------------------------------------------------------------------------
 
@@ -478,6 +520,11 @@ class Guard:
             most = f", by up to {biggest:.2f} {unit}" if biggest is not None else ""
             lines.append(f"{dof}: {reason}, {count} tick{'s' if count != 1 else ''}{most}")
         return lines
+
+
+def _inside(one: OnePosture) -> bool:
+    """Every Dof of one resolved posture within its limits, to the path's tolerance."""
+    return all(lo - PATH_TOLERANCE <= v <= hi + PATH_TOLERANCE for v, lo, hi in zip(one.values, one.lower, one.upper))
 
 
 @dataclass(frozen=True)

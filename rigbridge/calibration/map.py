@@ -11,6 +11,7 @@ and its inverse are exact at every measured point and monotonic between them.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 from functools import cached_property
 from typing import overload
@@ -61,8 +62,10 @@ class ServoMap:
             value = np.asarray(value, dtype=float)
         if not self.points:  # plain arithmetic: a float stays a float (every tick, every servo)
             return self.reference_ticks + (value - self.reference_value) * self.ticks_per_unit
+        if not isinstance(value, np.ndarray):  # one value (every tick): plain floats, no numpy
+            return _interp_one(float(value), *self._forward_lists)
         values, ticks = self._curve()
-        return _scalar_as_float(value, _interp_extrapolated(np.asarray(value, dtype=float), values, ticks))
+        return _interp_extrapolated(np.asarray(value, dtype=float), values, ticks)
 
     @overload
     def to_value(self, ticks: float) -> float: ...
@@ -75,19 +78,43 @@ class ServoMap:
             ticks = np.asarray(ticks, dtype=float)
         if not self.points:
             return self.reference_value + (ticks - self.reference_ticks) / self.ticks_per_unit
+        if not isinstance(ticks, np.ndarray):
+            return _interp_one(float(ticks), *self._inverse_lists)
         values, curve_ticks = self._curve()
         if curve_ticks[0] > curve_ticks[-1]:  # np.interp needs rising abscissae
             values, curve_ticks = values[::-1], curve_ticks[::-1]
-        return _scalar_as_float(ticks, _interp_extrapolated(np.asarray(ticks, dtype=float), curve_ticks, values))
+        return _interp_extrapolated(np.asarray(ticks, dtype=float), curve_ticks, values)
 
     def _curve(self) -> tuple[np.ndarray, np.ndarray]:
         points = np.array(sorted(self.points), dtype=float)
         return points[:, 0], points[:, 1]
 
+    @cached_property
+    def _forward_lists(self) -> tuple[list[float], list[float]]:
+        """(values, ticks) of the curve as plain floats, values rising."""
+        points = sorted(self.points)
+        return [float(v) for v, _ in points], [float(t) for _, t in points]
 
-def _scalar_as_float(given: np.ndarray | float, result: np.ndarray) -> np.ndarray | float:
-    """A float for a float given (as the linear map gives), the array otherwise."""
-    return result if isinstance(given, np.ndarray) else float(result)
+    @cached_property
+    def _inverse_lists(self) -> tuple[list[float], list[float]]:
+        """(ticks, values) of the curve as plain floats, ticks rising."""
+        values, ticks = self._forward_lists
+        if ticks[0] > ticks[-1]:
+            return ticks[::-1], values[::-1]
+        return ticks, values
+
+
+def _interp_one(x: float, xs: list[float], ys: list[float]) -> float:
+    """``_interp_extrapolated`` of one number, with numpy's interpolation formula."""
+    if x < xs[0]:
+        return ys[0] + (x - xs[0]) * (ys[1] - ys[0]) / (xs[1] - xs[0])
+    if x > xs[-1]:
+        return ys[-1] + (x - xs[-1]) * (ys[-1] - ys[-2]) / (xs[-1] - xs[-2])
+    if x == xs[-1]:
+        return ys[-1]
+    j = bisect.bisect_right(xs, x) - 1
+    slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+    return slope * (x - xs[j]) + ys[j]
 
 
 def _interp_extrapolated(x: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:

@@ -129,7 +129,9 @@ class Rig:
         self._maps = [(body.dof_index(s.dof), s) for s in calibration.servos]
         self._measured_independent = np.array(
             [not body.is_driven(n) and n in calibration.dofs for n in body.dof_names])
-        self._passive = np.array([n in calibration.passive for n in body.dof_names])
+        self._measures_independent = self._measured_independent.tolist()  # read per servo, every tick
+        self._passive_indexes = [i for i, n in enumerate(body.dof_names) if n in calibration.passive]
+        self._plan = body.plan
         self._watched = tuple(sid for sid in self.ids if bus.profile(sid).has("Bus Watchdog"))
         # A pause longer than this between two ticks may have tripped a watchdog: ask first.
         self._pause_s = watchdog_ms / 2000.0 if watchdog_ms > 0 and self._watched else math.inf
@@ -219,17 +221,18 @@ class Rig:
     def _measure(self, ticks: Mapping[int, int], sent: np.ndarray) -> np.ndarray:
         """Every Dof as measured: servos through the inverse calibration, driven Dofs without a
         servo from their measured drivers, passive Dofs unknown (NaN)."""
-        requests = sent.copy()
+        requests = sent.tolist()
         measured_servo = {}
         for i, servo in self._maps:
             measured_servo[i] = float(servo.to_value(ticks[servo.servo_id]))
-            if self._measured_independent[i]:
+            if self._measures_independent[i]:
                 requests[i] = measured_servo[i]
-        measured = self.body.resolve(requests[None, :]).values[0]
+        measured = self._plan.resolve(requests).values  # one posture: the body's plain-float plan
         for i, value in measured_servo.items():
             measured[i] = value
-        measured[self._passive] = np.nan
-        return measured
+        for i in self._passive_indexes:
+            measured[i] = math.nan
+        return np.array(measured)
 
     def read(self) -> dict[str, float]:
         """The measured posture: every Dof that a servo measures or that follows one."""

@@ -185,6 +185,19 @@ def test_a_number_maps_to_a_float(servo, number):
     assert isinstance(round(servo.to_ticks(number)), int)
 
 
+@PROPERTY
+@given(curve_maps(), finite(-1000.0, 1000.0))
+def test_one_number_maps_as_an_array_of_them_does(servo, offset):
+    """The per-tick path (plain floats) and the array path agree, inside the curve and beyond it."""
+    values, ticks = ordered(servo)
+    for value in (values[0] + offset, *values, (values[0] + values[-1]) / 2):
+        assert servo.to_ticks(value) == pytest.approx(float(servo.to_ticks(np.array([value]))[0]), rel=1e-12,
+                                                        abs=1e-9)
+    for tick in (ticks[0] + offset, *ticks, (ticks[0] + ticks[-1]) / 2):
+        assert servo.to_value(tick) == pytest.approx(float(servo.to_value(np.array([tick]))[0]), rel=1e-12,
+                                                       abs=1e-9)
+
+
 # ---- extrapolation ----------------------------------------------------------------------------
 
 
