@@ -34,8 +34,8 @@ Before anything is timed, 20 random postures (each Dof uniform in its static ran
 same frames on all sides: every joint's GIM and every Dof's frame, positions within 1e-6 m and
 rotation matrices within 1e-6. If not, the benchmark stops with an error.
 
-Target (issue): rigbridge's vectorized batch faster per posture than Pinocchio called in a
-Python loop.
+Targets (issue 14): one posture within 20x Pinocchio's (stretch 10x); the batch within 2.0x
+Pinocchio called in a Python loop, per posture (stretch: faster).
 """
 
 from __future__ import annotations
@@ -59,7 +59,9 @@ POSTURES = 10_000
 CHECK_POSTURES = 20
 TOLERANCE_M = 1e-6  # positions, metres (1e-3 mm)
 TOLERANCE_R = 1e-6  # rotation matrix entries
-TARGET = "rigbridge batch faster per posture than pinocchio loop"
+# Targets (issue 14): at most these ratios to the peer (stretch goals: 10x and 1x).
+ONE_POSTURE_TARGET = 20.0  # one posture, against Pinocchio's forwardKinematics called once
+BATCH_TARGET = 2.0  # a batch, per posture, against Pinocchio called in a Python loop
 KEYS = ("name", "value", "unit", "peer", "peer_value", "ratio", "target", "met")
 
 
@@ -415,10 +417,11 @@ def measure(quick: bool = False, postures: int = POSTURES, repeats: int | None =
     }, repeats)
 
     us = 1e6
-    rows_ = [row(f"{body_name} fk one posture", one["rigbridge"] * us, peer, one[peer] * us)
+    rows_ = [row(f"{body_name} fk one posture", one["rigbridge"] * us, peer, one[peer] * us,
+                 ONE_POSTURE_TARGET if peer == "pinocchio" else None)
              for peer in ("pinocchio", "mujoco")]
     for peer in ("pinocchio loop", "mujoco loop", "mujoco rollout"):
-        target = TARGET if peer == "pinocchio loop" else None
+        target = BATCH_TARGET if peer == "pinocchio loop" else None
         name = f"{body_name} fk batch of {postures}"
         rows_.append(row(name, batch["rigbridge"] * us, peer, batch[peer] * us, target))
     info = {
@@ -429,10 +432,12 @@ def measure(quick: bool = False, postures: int = POSTURES, repeats: int | None =
     return rows_, info
 
 
-def row(name: str, value: float, peer: str, peer_value: float, target: str | None = None) -> dict:
+def row(name: str, value: float, peer: str, peer_value: float, most: float | None = None) -> dict:
+    """One row; ``most`` is the target's largest ratio to the peer, if the row has a target."""
     ratio = value / peer_value
+    target = f"<= {most:g}x peer" if most is not None else None
     return dict(zip(KEYS, (name, round(value, 4), "us/posture", peer, round(peer_value, 4), round(ratio, 4),
-                           target, (ratio < 1.0) if target else None)))
+                           target, (ratio <= most) if most is not None else None)))
 
 
 def rows(quick: bool = False, postures: int = POSTURES, repeats: int | None = None) -> list[dict]:

@@ -72,7 +72,9 @@ BITS_PER_BYTE = 10
 LEAD_IN = "lead_in" in inspect.signature(player.play).parameters
 FAST_RATES = (100, 200, 300, 400, 500, 600, 750, 1000, 1500, 2000)
 SLOW_RATES = (20, 30, 40, 50, 60, 75, 100, 150)
-LIMIT_SHARE = 0.8  # target: 3 servos at 1 Mbps hold 80 % of the wire-time limit
+# Targets (issue 14): the share of the wire-time limit held with no overrun, per baud rate, for
+# the knee (3 servos) and the 12-servo chain.
+LIMIT_SHARES = {FAST: 0.8, FASTEST: 0.5}
 
 
 # ---- wire time ------------------------------------------------------------------------------
@@ -525,8 +527,9 @@ def why_not_faster(runs: list[Run], top: Run) -> str:
     """What a tick at the highest rate held is made of, and what went wrong at the next rate."""
     tick_ms = float(np.mean(top.costs)) * 1e3
     text = (f"a tick at {top.rate_hz:g} Hz takes {tick_ms:.2f} ms: the emulated wire {top.wire_s * 1e3:.2f} ms, then "
-            f"{tick_ms - top.wire_s * 1e3:.2f} ms of CPU (rigbridge's guard, bus and inverse calibration, the SDK and "
-            f"the virtual servos answering), one after the other: at most about {1e3 / tick_ms:.0f} Hz")
+            f"{tick_ms - top.wire_s * 1e3:.2f} ms of CPU not hidden behind it (the next tick's guard is planned while "
+            f"the replies are on the wire; the bus, the inverse calibration, the SDK and the virtual servos answering "
+            f"are not): at most about {1e3 / tick_ms:.0f} Hz")
     above = [r for r in runs if not r.holds and r.rate_hz > top.rate_hz]
     if above:
         r = min(above, key=lambda r: r.rate_hz)
@@ -546,23 +549,23 @@ def results(measured: Measured) -> list[dict]:
     for runs in measured.sweeps:
         first, top = runs[0], best(runs)
         limit_hz = 1.0 / first.wire_s
-        has_target = first.servos == 3 and first.baud == FAST
+        share = LIMIT_SHARES.get(first.baud)
         value = top.rate_hz if top else 0.0
-        met = value >= LIMIT_SHARE * limit_hz if has_target else None
+        met = value >= share * limit_hz if share is not None else None
         if top is None:
             note = f"no rate held, lowest tried {min(r.rate_hz for r in runs):g} Hz"
         else:
             note = why_not_faster(runs, top)
-            if met is False:
+            if met is False and share is not None:
                 sleeps, late, latest = measured.sleeps
-                note += (f"; {LIMIT_SHARE:.0%} of the limit leaves at most "
-                         f"{(1 / (LIMIT_SHARE * limit_hz) - top.wire_s) * 1e3:.2f} ms of CPU a cycle; on this host "
+                note += (f"; {share:.0%} of the limit leaves at most "
+                         f"{(1 / (share * limit_hz) - top.wire_s) * 1e3:.2f} ms of CPU a cycle; on this host "
                          f"{late} of {sleeps} sleeps of 1 ms woke more than 1 ms late (latest {latest * 1e3:.1f} ms)")
         bytes_ = sum(cycle_bytes(first.servos, first.fast_read))
         label, peer = f"loop rate, {first.name} ({first.servos} servos) at {first.baud / 1e6:g} Mbps", \
             f"wire-time limit ({read_name(first.fast_read)}, {bytes_} B)"
         out.append(row(label, value, "Hz", peer=peer, peer_value=limit_hz,
-                       target=f">= {LIMIT_SHARE:g}x peer" if has_target else None, met=met, note=note))
+                       target=f">= {share:g}x peer" if share is not None else None, met=met, note=note))
         # What the ticks alone would allow, without the host's stalls: 1 / the mean tick.
         ticked = top or min(runs, key=lambda r: r.rate_hz)
         out.append(row(f"{label}: 1 / mean tick", 1.0 / float(np.mean(ticked.costs)), "Hz", peer=peer,
