@@ -19,6 +19,14 @@ def test_mypy_finds_no_error_in_the_package():
     assert checked >= 100  # every module of the three folders, not an empty tree
 
 
+def test_plain_mypy_on_the_folders_finds_no_error(tmp_path):
+    """`mypy` in the checkout, as a contributor runs it: pyproject names the three folders."""
+    result = subprocess.run([sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "cache")], cwd=PROJECT,
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "no issues found" in result.stdout
+
+
 def test_the_checked_tree_is_the_wheels_layout(tmp_path):
     sys.path.insert(0, str(PROJECT / "tools"))
     try:
