@@ -88,8 +88,7 @@ class Command:
     planned_from: int = 0  # the guard's state version it was planned from
     next_last: np.ndarray | None = None  # where the next tick starts (the values before rounding)
     next_velocity: np.ndarray | None = None
-    next_target: np.ndarray | None = None  # the limited target, for the next tick's braking
-    keeps_target: bool = False  # no feasible range: the previous target stays
+    next_target: np.ndarray | None = None  # the limited target, for the next tick's braking (None: keep the last)
 
 
 class Guard:
@@ -229,7 +228,7 @@ class Guard:
         if not self.is_current(command) or command.next_last is None or command.next_velocity is None:
             raise RuntimeError("this command was not planned from the guard's present state: plan it again")
         self.last, self._velocity = command.next_last, command.next_velocity
-        if not command.keeps_target:
+        if command.next_target is not None:  # None: no feasible range, the previous target stays
             self._last_target = command.next_target
         self._version += 1
         for event in command.notes:
@@ -425,8 +424,7 @@ class Guard:
         # would lose a fraction of a tick every tick and run slow.
         previous = self.last
         velocity = (values - previous) / self.dt_s if previous is not None else np.zeros_like(values)
-        return Command(t_s, goals, sent, asked, tuple(self._pending), self._version, values, velocity, target,
-                       keeps_target=target is None)
+        return Command(t_s, goals, sent, asked, tuple(self._pending), self._version, values, velocity, target)
 
     def _allowed_range(self, servo: ServoMap, own: tuple[int, int] | None) -> tuple[int, int]:
         """The whole ticks a goal of this servo may take: inside the calibrated range and the

@@ -61,8 +61,9 @@ def play(rig: Rig, motion: Motion, *, record: str | Path | None = None, speed: f
         upcoming: Upcoming | None = None
         while not ticker.done:
             slot = ticker.wait()
-            on_time = upcoming is not None and upcoming.t_s == time_of(slot.index)  # no tick was skipped
-            now = upcoming if upcoming is not None and on_time else request_at(slot.index)
+            if upcoming is None or upcoming.t_s != time_of(slot.index):  # the first tick, or one after a skip
+                upcoming = request_at(slot.index)
+            now = upcoming
             # The next tick's request, so that the rig plans it while this tick's replies arrive.
             upcoming = request_at(slot.index + 1) if slot.index < total - 1 else None
             t_s = now.t_s

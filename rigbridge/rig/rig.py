@@ -127,9 +127,8 @@ class Rig:
         self.notes: list[str] = []
         self.ids = calibration.ids
         self._maps = [(body.dof_index(s.dof), s) for s in calibration.servos]
-        self._measured_independent = np.array(
-            [not body.is_driven(n) and n in calibration.dofs for n in body.dof_names])
-        self._measures_independent = self._measured_independent.tolist()  # read per servo, every tick
+        # per Dof: an independent Dof that a servo measures (a list: read per servo, every tick)
+        self._measures_independent = [not body.is_driven(n) and n in calibration.dofs for n in body.dof_names]
         self._passive_indexes = [i for i, n in enumerate(body.dof_names) if n in calibration.passive]
         self._plan = body.plan
         self._watched = tuple(sid for sid in self.ids if bus.profile(sid).has("Bus Watchdog"))
@@ -356,7 +355,7 @@ class Rig:
         """The servos stopped short: stop pushing (the goal becomes where they are), then say
         why: torque off, a tripped watchdog, or, only when neither explains it, a blockage."""
         short = [(i, self.body.dof_names[i], tick.measured[i], tick.sent[i]) for i in self._off_goal(tick)]
-        where = np.where(self._measured_independent, tick.measured, tick.sent)
+        where = np.where(self._measures_independent, tick.measured, tick.sent)
         # The joints are already there: the guard starts again from them, and the goal follows.
         self.guard.start(np.where(np.isnan(tick.measured), tick.sent, tick.measured))
         self.tick(where, None, tick.t_s)
