@@ -97,6 +97,18 @@ class ServoMap:
         return ((lambda value: reference_ticks + (value - reference_value) * per_unit),
                 (lambda ticks: reference_value + (ticks - reference_ticks) / per_unit))
 
+    def scalar_source(self, names: dict[str, object], key: str) -> tuple[str, str]:
+        """``scalar``'s (to ticks, to value) as Python expressions of ``{x}``, for code written
+        once and run every tick: a linear map's own arithmetic with its numbers written out
+        (the same operations, so the same floats); a curve calls its functions, which are put
+        in ``names`` under names made from ``key``."""
+        if self.points:
+            names[f"to_ticks_{key}"], names[f"to_value_{key}"] = self.scalar
+            return f"to_ticks_{key}({{x}})", f"to_value_{key}({{x}})"
+        ticks, value, per_unit = (repr(float(n)) for n in (self.reference_ticks, self.reference_value,
+                                                             self.ticks_per_unit))
+        return f"({ticks} + ({{x}} - {value}) * {per_unit})", f"({value} + ({{x}} - {ticks}) / {per_unit})"
+
     def _curve(self) -> tuple[np.ndarray, np.ndarray]:
         points = np.array(sorted(self.points), dtype=float)
         return points[:, 0], points[:, 1]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 # Reasons, as the audit and the summary name them.
@@ -23,7 +24,12 @@ class Intervention:
     asked: float
     given: float
     reason: str
-    detail: str = ""
+    why: str | Callable[[], str] = ""  # the detail, or how to write it: most are counted, never read
+
+    @property
+    def detail(self) -> str:
+        """What exactly held the Dof back, in words ("" where the reason says it all)."""
+        return self.why() if callable(self.why) else self.why
 
     def __str__(self) -> str:
         text = f"t={self.t_s:.3f} s {self.dof}: asked {self.asked:.3f}, gave {self.given:.3f} ({self.reason}"

@@ -24,14 +24,14 @@ from __future__ import annotations
 import logging
 import math
 from collections import Counter
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
 from rigbridge.calibration import Calibration, ServoMap
 from rigbridge.errors import GuardError, LimitError
 from rigbridge.guard.audit import ACCELERATION, CALIBRATED, INFEASIBLE, LIMIT, PATH, SERVO_LIMIT, VELOCITY, Intervention
+from rigbridge.guard.command import Command
 from rigbridge.guard.one_posture import Flags, OnePostureLane, Requests
 from rigbridge.guard.tolerances import CHANGED, MAX_PATH_SAMPLES, MAX_ROUNDING_STEPS, PATH_SAMPLE_STEP, PATH_TOLERANCE
 from rigbridge.model import Body, CurveInput, Resolved
@@ -39,25 +39,6 @@ from rigbridge.model.causes import bound_cause
 
 LOG = logging.getLogger("rigbridge.guard")
 
-
-
-@dataclass(frozen=True)
-class Command:
-    """What one tick sends: Goal Position ticks per servo id, and the values they stand for.
-
-    A command is planned from the guard's state (``Guard.plan``) and becomes that state when it
-    is committed, as it is sent (``Guard.commit``); ``notes`` are its interventions, counted then.
-    """
-
-    t_s: float
-    goals: dict[int, int]
-    values: np.ndarray  # every Dof of the body, as sent (read back from the rounded ticks)
-    asked: np.ndarray | None = None  # every Dof as asked, driven Dofs by their Couplings
-    notes: tuple[Intervention, ...] = ()
-    planned_from: int = 0  # the guard's state version it was planned from
-    next_last: list[float] | None = None  # where the next tick starts (the values before rounding)
-    next_velocity: list[float] | None = None
-    next_target: list[float] | None = None  # the limited target, for the next tick's braking (None: keep the last)
 
 
 class Guard:
@@ -451,7 +432,8 @@ class Guard:
 
     # ---- audit ------------------------------------------------------------------------------
 
-    def _note(self, t_s: float, dof: str, asked: float, given: float, reason: str, detail: str = "") -> None:
+    def _note(self, t_s: float, dof: str, asked: float, given: float, reason: str,
+              detail: str | Callable[[], str] = "") -> None:
         """An intervention of the command being planned (counted when it is committed)."""
         self._pending.append(Intervention(t_s, dof, float(asked), float(given), reason, detail))
 

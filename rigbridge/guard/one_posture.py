@@ -13,12 +13,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import partial
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rigbridge.errors import GuardError, LimitError
+from rigbridge.generated import compile_function
 from rigbridge.guard.audit import ACCELERATION, CALIBRATED, INFEASIBLE, LIMIT, SERVO_LIMIT, VELOCITY
+from rigbridge.guard.command import Command
+from rigbridge.guard.quiet_source import QuietPace, QuietTicks, pace_source, ticks_source
 from rigbridge.guard.tolerances import (
     CHANGED,
     MAX_PATH_SAMPLES,
@@ -31,7 +35,7 @@ from rigbridge.model import CurveInput
 from rigbridge.model.plan import OnePosture
 
 if TYPE_CHECKING:
-    from rigbridge.guard.guard import Command, Guard
+    from rigbridge.guard.guard import Guard
 
 Requests = Sequence[float] | np.ndarray
 Flags = Sequence[bool] | np.ndarray | None
@@ -60,6 +64,15 @@ class OnePostureLane:
         self.driven = frozenset(guard._coupling_of)
         self._pacing_dt = 0.0
         self._pacing_table: list[tuple[float, float, float, float, bool]] = []
+        # A quiet tick (nothing paced, clamped or rounded inwards) runs these instead of the
+        # stages' loops (rigbridge.guard.quiet_source); they give up where a stage would note.
+        self.quiet_pace: QuietPace = compile_function(
+            pace_source(self.v_max, self.a_max, self.independent, self.tolerance), "pace", {}, "guard: quiet pace")
+        names: dict[str, object] = {"within": self.postures.within([i for i, *_ in self.servos])}
+        source = ticks_source([(i, servo, low, high, own, lowest, highest)
+                               for i, servo, _, _, _, low, high, own, lowest, highest in self.servos],
+                              self.static_lower, self.static_upper, self.has_modifiers, names)
+        self.quiet_ticks: QuietTicks = compile_function(source, "ticks", names, "guard: quiet ticks")
 
     def plan(self, requests: Requests, by_param: Flags, t_s: float) -> Command:
         guard = self.guard
@@ -73,7 +86,9 @@ class OnePostureLane:
         target = self._limit(asked, wanted, flags, t_s, last)
         if target is None:  # no feasible range: stay where we are
             return self._command(last, t_s, asked.values, None, last)
-        paced = self._pace(target, t_s, last)
+        paced = self.quiet_pace(target, last, guard._last_target, guard._velocity, guard.dt_s)
+        if paced is None:
+            paced = self._pace(target, t_s, last)
         safe = self._path(paced, t_s, last)
         return self._command(safe, t_s, asked.values, target, last)
 
@@ -110,10 +125,13 @@ class OnePostureLane:
         for i, moved in enumerate(changed):
             if not moved or (i in self.driven and self._follows_clamped_driver(i, given, changed)):
                 continue
-            high = values[i] > given[i]
-            why = guard._why(i, high, given, clamped.params, given[i])
-            guard._note(t_s, names[i], values[i], given[i], LIMIT, f"{'max' if high else 'min'} {given[i]:g}{why}")
+            guard._note(t_s, names[i], values[i], given[i], LIMIT,
+                        partial(self._limit_detail, i, values[i] > given[i], given, clamped.params))
         return given
+
+    def _limit_detail(self, i: int, high: bool, given: list[float], params: list[float]) -> str:
+        """The words of a clamp, written when they are read (the batch path's ``_limit``'s)."""
+        return f"{'max' if high else 'min'} {given[i]:g}{self.guard._why(i, high, given, params, given[i])}"
 
     def _follows_clamped_driver(self, i: int, given: list[float], changed: list[bool]) -> bool:
         """A driven Dof moved only because its driver was clamped (noted there)."""
@@ -191,24 +209,51 @@ class OnePostureLane:
     def _path(self, goal: list[float], t_s: float, last: list[float]) -> list[float]:
         if not self.has_modifiers:  # a box of static ranges is convex: every segment stays in
             return goal
-        samples = _samples(last, goal)
-        if samples is not None:
-            inside = self.postures.inside
-            if all(inside(sample, PATH_TOLERANCE) for sample in samples):
-                return goal
+        inside = self._short_segment_inside(last, goal)
+        if inside:
+            return goal
         guard = self.guard
         start, end = np.array(last), np.array(goal)
-        if samples is None and guard._segment_inside(start, end):  # a long segment: as a batch
+        if inside is None and guard._segment_inside(start, end):  # a long segment: as a batch
             return goal
         return guard._furthest_inside(start, end, t_s).tolist()
+
+    def _short_segment_inside(self, start: list[float], end: list[float]) -> bool | None:
+        """``Guard._segment_inside`` of a short segment, sample by sample (``Guard._samples``'
+        fractions and arithmetic); None: too many samples for one posture at a time."""
+        span = 0.0  # np.max of the moves, initial 0
+        moves = [e - s for s, e in zip(start, end)]
+        for move in moves:
+            move = abs(move)
+            if move > span or move != move:
+                span = move
+        count = int(min(MAX_PATH_SAMPLES, max(2, math.ceil(span / PATH_SAMPLE_STEP) + 1)))
+        if count > PLAN_SAMPLES:
+            return None
+        final = count - 1
+        step = 1.0 / final  # np.linspace's fractions: k * step, the last exactly 1
+        fractions = [k * step for k in range(final)] + [1.0]
+        return self.postures.segment_inside(start, moves, fractions, PATH_TOLERANCE)
 
     # ---- stage 4: ticks ---------------------------------------------------------------------
 
     def _command(self, values: list[float], t_s: float, asked: list[float], target: list[float] | None,
                  last: list[float]) -> Command:
         """Ticks, the calibrated and the servo's own clamps, rounding inwards."""
-        from rigbridge.guard.guard import Command
+        guard = self.guard
+        quiet = self.quiet_ticks(values)
+        if quiet is None:  # a clamp to note
+            goals, sent = self._ticks(values, t_s)
+        else:
+            goals, read_back = quiet
+            sent = read_back if read_back is not None else self._round_inwards(goals, values)
+        dt = guard.dt_s
+        velocity = [(v - p) / dt for v, p in zip(values, last)]
+        return Command(t_s, goals, np.array(sent), np.array(asked), tuple(guard._pending), guard._version,
+                       values, velocity, target)
 
+    def _ticks(self, values: list[float], t_s: float) -> tuple[dict[int, int], list[float]]:
+        """The goals, each clamp noted, rounded inwards; and the posture they read back as."""
         guard, names = self.guard, self.names
         goals: dict[int, int] = {}
         for i, _, sid, to_ticks, to_value, low, high, own, lowest, highest in self.servos:
@@ -227,11 +272,7 @@ class OnePostureLane:
                 bounded = owned
             goal = round(bounded)
             goals[sid] = lowest if goal < lowest else highest if goal > highest else goal
-        sent = self._round_inwards(goals, values)
-        dt = guard.dt_s
-        velocity = [(v - p) / dt for v, p in zip(values, last)]
-        return Command(t_s, goals, np.array(sent), np.array(asked), tuple(guard._pending), guard._version,
-                       values, velocity, target)
+        return goals, self._round_inwards(goals, values)
 
     def _round_inwards(self, goals: dict[int, int], values: list[float]) -> list[float]:
         """``Guard._round_inwards`` on floats: every goal read back inside, or GuardError."""
@@ -257,18 +298,3 @@ class OnePostureLane:
         if not self.has_modifiers:
             return self.static_lower, self.static_upper
         return self.postures.limits([s if own else v for own, s, v in zip(self.independent, sent, values)])
-
-
-def _samples(start: list[float], end: list[float]) -> list[list[float]] | None:
-    """``Guard._samples`` of a short segment, as lists (None: too many for one at a time)."""
-    span = 0.0  # np.max of the moves, initial 0
-    for s, e in zip(start, end):
-        move = abs(e - s)
-        if move > span or move != move:
-            span = move
-    count = int(min(MAX_PATH_SAMPLES, max(2, math.ceil(span / PATH_SAMPLE_STEP) + 1)))
-    if count > PLAN_SAMPLES:
-        return None
-    step = 1.0 / (count - 1)  # np.linspace's fractions: k * step, the last exactly 1
-    fractions = [k * step for k in range(count - 1)] + [1.0]
-    return [[s + f * (e - s) for s, e in zip(start, end)] for f in fractions]

@@ -15,12 +15,24 @@ from typing import TYPE_CHECKING, NamedTuple
 
 from rigbridge.errors import PostureError
 from rigbridge.model.dof import CurveInput
-from rigbridge.model.plan_source import compile_resolver
+from rigbridge.model.plan_source import (
+    Within,
+    compile_inside,
+    compile_resolver,
+    compile_segment,
+    compile_values,
+    compile_within,
+)
 
 if TYPE_CHECKING:
     from rigbridge.model.body import Body
 
 NAN = float("nan")
+# A Dof in a box (static range, no Coupling) stays inside along a straight segment whose ends are
+# inside, to within rounding: a few ulps, far below any tolerance of at least BOX_TOLERANCE for
+# values up to BOX_SPAN.
+BOX_TOLERANCE = 1e-6
+BOX_SPAN = 1e6
 ScalarCurve = Callable[[float], float]
 
 
@@ -93,6 +105,11 @@ class PosturePlan:
             frozenset(step.drive.source for step in self._steps if step.drive is not None and step.drive.reads_param)
         # The steps written out as one function (rigbridge.model.plan_source): what every call runs.
         self._run = compile_resolver(self._steps, len(self.dof_names), self._param_read)
+        self._inside = compile_inside(self._steps, self._param_read)
+        self._values = compile_values(self._steps, len(self.dof_names), self._param_read)
+        self._withins: dict[frozenset[int], Within] = {}
+        shaped = frozenset(step.dof for step in self._steps if step.bounds or step.drive is not None)
+        self._segment = compile_segment(self._steps, self._param_read, shaped, BOX_SPAN)
 
     def resolve(self, requests: Sequence[float], by_param: Sequence[bool] | None = None,
                 clamp: bool = False) -> OnePosture:
@@ -111,6 +128,22 @@ class PosturePlan:
             )
         return OnePosture(*self._run(requests, by_param, clamp, True))
 
+    def values(self, requests: Sequence[float]) -> list[float]:
+        """``resolve(requests).values`` (by value, unclamped): driven Dofs by their Couplings,
+        the rest as asked, computing no range that no Coupling reads."""
+        if len(requests) != len(self.dof_names):
+            raise PostureError(f"a posture of this body has {len(self.dof_names)} Dofs; got {len(requests)} values")
+        return self._values(requests)
+
+    def within(self, dofs: Sequence[int]) -> Within:
+        """A function of a posture: whether each of these Dofs' numbers in it lies within the
+        effective limits that ``limits`` gives at it (Couplings ignore a driven Dof's number
+        there; its limits are still compared with it). Only what those limits read is resolved."""
+        key = frozenset(dofs)
+        if key not in self._withins:
+            self._withins[key] = compile_within(self._steps, self._param_read, key)
+        return self._withins[key]
+
     def limits(self, values_in: Sequence[float]) -> tuple[list[float], list[float]]:
         """The effective (lower, upper) limits at the posture of these values: ``resolve``'s
         ``lower`` and ``upper``, without the parameters nothing reads."""
@@ -119,11 +152,22 @@ class PosturePlan:
 
     def inside(self, values_in: Sequence[float], tolerance: float) -> bool:
         """Whether the posture of these values (driven Dofs by their Couplings, as ``resolve``
-        gives them) lies within every effective limit widened by ``tolerance``; it stops at
-        the first Dof outside (in effect: all are resolved, then compared)."""
-        values, _, lower, upper = self._run(values_in, self._by_value, False, False)
-        for v, lo, hi in zip(values, lower, upper):  # a loop: all() of a generator costs twice as much here
-            if not lo - tolerance <= v <= hi + tolerance:
+        gives them) lies within every effective limit widened by ``tolerance``: ``resolve``'s
+        values and limits compared, each Dof as soon as it is resolved."""
+        return self._inside(values_in, tolerance)
+
+    def segment_inside(self, start: Sequence[float], moves: Sequence[float], fractions: Sequence[float],
+                       tolerance: float) -> bool:
+        """Whether every posture ``start + f * moves`` (per Dof), f in ``fractions`` (0 and 1
+        among them), is ``inside``. Where every Dof in a box has both ends inside it, only the
+        Dofs a Modifier bounds or a Coupling drives are resolved at each sample."""
+        if tolerance >= BOX_TOLERANCE:
+            shaped_only = self._segment(start, moves, fractions, tolerance)
+            if shaped_only is not None:
+                return shaped_only
+        inside = self._inside
+        for f in fractions:
+            if not inside([s + f * m for s, m in zip(start, moves)], tolerance):
                 return False
         return True
 

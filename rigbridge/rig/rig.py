@@ -28,6 +28,7 @@ from rigbridge.guard import Command, Flags, Guard, Requests
 from rigbridge.model import Body, Posture
 from rigbridge.rig.clock import Clock, SystemClock
 from rigbridge.rig.connect import arm_watchdogs, check_servos, configure, disarm_watchdogs, wire_note
+from rigbridge.rig.measured import compile_measure
 from rigbridge.rig.ticker import Ticker
 from rigbridge.servo.bus import ServoBus
 from rigbridge.servo.setup import WATCHDOG_TRIPPED
@@ -140,10 +141,9 @@ class Rig:
         self.advice: list[str] = []  # lasting conditions of the rig (said once per rig by the CLI)
         self.ids = calibration.ids
         self._maps = [(body.dof_index(s.dof), s) for s in calibration.servos]
-        # per Dof: an independent Dof that a servo measures (a list: read per servo, every tick)
+        # per Dof: an independent Dof that a servo measures
         self._measures_independent = [not body.is_driven(n) and n in calibration.dofs for n in body.dof_names]
-        self._passive_indexes = [i for i, n in enumerate(body.dof_names) if n in calibration.passive]
-        self._plan = body.plan
+        self._measured = compile_measure(body, calibration)
         self._watched = tuple(sid for sid in self.ids if bus.profile(sid).has("Bus Watchdog"))
         # A pause longer than this between two ticks may have tripped a watchdog: ask first.
         self._pause_s = watchdog_ms / 2000.0 if watchdog_ms > 0 and self._watched else math.inf
@@ -232,19 +232,8 @@ class Rig:
 
     def _measure(self, ticks: Mapping[int, int], sent: np.ndarray) -> np.ndarray:
         """Every Dof as measured: servos through the inverse calibration, driven Dofs without a
-        servo from their measured drivers, passive Dofs unknown (NaN)."""
-        requests = sent.tolist()
-        measured_servo = {}
-        for i, servo in self._maps:
-            measured_servo[i] = servo.scalar[1](ticks[servo.servo_id])
-            if self._measures_independent[i]:
-                requests[i] = measured_servo[i]
-        measured = self._plan.resolve(requests).values  # one posture: the body's plain-float plan
-        for i, value in measured_servo.items():
-            measured[i] = value
-        for i in self._passive_indexes:
-            measured[i] = math.nan
-        return np.array(measured)
+        servo from their measured drivers, passive Dofs unknown (NaN) (rigbridge.rig.measured)."""
+        return np.array(self._measured(ticks, sent.tolist()))
 
     def read(self) -> dict[str, float]:
         """The measured posture: every Dof that a servo measures or that follows one."""

@@ -48,6 +48,9 @@ class _SyncReadPlan:
     what: str
     fast_what: str
     unpack: Unpack
+    id_list: list[int]  # the ids, as a Fast Sync Read's status packet lists them
+    fast_length: int  # the data length of that packet
+    fast_offsets: tuple[int, ...]  # where each servo's data starts in it
 
 
 @dataclass(frozen=True)
@@ -90,7 +93,7 @@ class GroupTransfers:
         servo is pinged to name the missing one. ``while_waiting`` runs once, right after the
         first request went out (see ServoBus.sync_read).
         """
-        ids = tuple(dict.fromkeys(ids))
+        ids = tuple(dict.fromkeys(ids))  # a rig's ids are unique already: this keeps the plan's key
         if not ids:
             if while_waiting is not None:
                 while_waiting()
@@ -142,7 +145,8 @@ class GroupTransfers:
         plan = _SyncReadPlan(item, ids, group, [(i, item.size) for i in ids],
                              link.protocol == 2 and all(p.features.sync_read for p in profiles),
                              next((i for i, p in zip(ids, profiles) if not p.features.fast_sync_read), None),
-                             f"SYNC READ {name}", f"FAST SYNC READ {name}", _codec(item)[0])
+                             f"SYNC READ {name}", f"FAST SYNC READ {name}", _codec(item)[0], list(ids),
+                             (item.size + 4) * len(ids), tuple(k * (item.size + 4) + 2 for k in range(len(ids))))
         self._read_plans[name, ids] = plan
         return plan
 
@@ -239,13 +243,23 @@ class GroupTransfers:
             alerts = link.alerts
             for attempt in range(retries + 1):
                 link.counters["sent"] += 1
-                with link.sdk(what):
+                try:  # the happy path without a context manager: it runs every cycle
                     result = plan.group.fastSyncReadTxPacket()
                     if result == COMM_SUCCESS:
                         if while_waiting is not None:
                             while_waiting()
                         raw, result, _ = link.packets.fastSyncReadRx(link.port, BROADCAST_ID, segment * len(ids))
+                except BaseException:
+                    with link.sdk(what):  # resets is_using; a failing port becomes a PortError
+                        raise
+                link.port.is_using = False
                 if result == COMM_SUCCESS:
+                    if raw[1::segment] == plan.id_list and len(raw) == plan.fast_length:
+                        # Every servo answered, in the request's order: the status packet as the e-Manual lays it out.
+                        if alerts or any(raw[0::segment]):
+                            for i, error in zip(ids, raw[0::segment]):
+                                link.check_status(what, i, error)
+                        return {i: raw[k:k + size] for i, k in zip(ids, plan.fast_offsets)}
                     entries = {raw[k + 1]: (raw[k], raw[k + 2:k + 2 + size]) for k in range(0, len(raw), segment)
                                if len(raw) >= k + segment}
                     if set(entries) == set(ids):

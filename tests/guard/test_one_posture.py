@@ -43,7 +43,7 @@ def same_ticks(body, calibration, steps: list[np.ndarray], rate_hz: float, stric
             continue
         assert fast.goals == batch.goals
         np.testing.assert_allclose(fast.values, batch.values, rtol=0, atol=1e-9)
-        assert [(e.dof, e.reason) for e in fast.notes] == [(e.dof, e.reason) for e in batch.notes]
+        assert [(e.dof, e.reason, e.detail) for e in fast.notes] == [(e.dof, e.reason, e.detail) for e in batch.notes]
         np.testing.assert_allclose([e.given for e in fast.notes], [e.given for e in batch.notes], atol=1e-9)
     assert guards[0].counts == guards[1].counts
 

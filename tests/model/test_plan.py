@@ -187,6 +187,10 @@ def assert_plan_agrees(body: Body, requests: list[float], by_param: list[bool], 
     lower, upper = body.plan.limits(requests)
     np.testing.assert_array_equal(lower, by_value.lower[0])
     np.testing.assert_array_equal(upper, by_value.upper[0])
+    np.testing.assert_array_equal(body.plan.values(requests), by_value.values[0])  # the rig's measured posture
+    for dofs in (range(n), range(0, n, 2)):  # the guard's check of rounded goals: these Dofs' own numbers
+        expected = all(lower[i] <= requests[i] <= upper[i] for i in dofs)
+        assert body.plan.within(dofs)(requests) == expected
     for tolerance in (0.0, 0.05):
         values, lower, upper = by_value.values, by_value.lower - tolerance, by_value.upper + tolerance
         assert body.plan.inside(requests, tolerance) == bool(np.all((values >= lower) & (values <= upper)))
@@ -248,6 +252,49 @@ def test_plan_resolves_random_bodies_as_the_batch_does(draw):
     body = draw.draw(random_bodies())
     requests, by_param, clamp = draw.draw(postures(body))
     assert_plan_agrees(body, requests, by_param, clamp)
+
+
+@st.composite
+def segments(draw: st.DrawFn, body: Body) -> tuple[list[float], list[float]]:
+    """Two postures, or half the time a posture and a short move from it (a guard's tick,
+    often across an edge it was drawn next to)."""
+    start, _, _ = draw(postures(body))
+    if draw(st.booleans()):  # from inside the limits where there are any, by up to 3 units a Dof
+        clamped = body.plan.resolve(start, clamp=True).values
+        start = [c if math.isfinite(c) else s for c, s in zip(clamped, start)]
+        return start, [s + draw(st.floats(-3.0, 3.0)) for s in start]
+    end, _, _ = draw(postures(body))
+    return start, end
+
+
+def assert_segment_agrees(body: Body, start: list[float], end: list[float], count: int) -> None:
+    """``segment_inside`` against every sample of the segment resolved as a batch (the batch
+    guard's ``_segment_inside``), for the fractions np.linspace gives."""
+    fractions = np.linspace(0.0, 1.0, count)
+    moves = [e - s for s, e in zip(start, end)]
+    with np.errstate(all="ignore"):
+        samples = np.array(start) + fractions[:, None] * np.array(moves)
+        batch = body.resolve(samples)
+    for tolerance in (0.0, 0.05):
+        expected = bool(np.all((batch.values >= batch.lower - tolerance) & (batch.values <= batch.upper + tolerance)))
+        assert body.plan.segment_inside(start, moves, fractions.tolist(), tolerance) == expected
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+@settings(max_examples=200, deadline=None)
+@given(draw=st.data(), count=st.integers(2, 8))
+def test_a_segment_is_inside_as_its_samples_are_in_a_batch(name, draw, count):
+    body = bundled(name)
+    start, end = draw.draw(segments(body))
+    assert_segment_agrees(body, start, end, count)
+
+
+@settings(max_examples=300, deadline=None)
+@given(draw=st.data(), count=st.integers(2, 8))
+def test_a_segment_of_a_random_body_is_inside_as_its_samples_are(draw, count):
+    body = draw.draw(random_bodies())
+    start, end = draw.draw(segments(body))
+    assert_segment_agrees(body, start, end, count)
 
 
 # ---- the plan itself ----------------------------------------------------------------------
