@@ -70,7 +70,7 @@ TARGET_HZ = 200.0
 CHAIN = 12
 BITS_PER_BYTE = 10
 LEAD_IN = "lead_in" in inspect.signature(player.play).parameters
-FAST_RATES = (100, 200, 300, 400, 500, 600, 750, 1000, 1500, 2000)
+FAST_RATES = (100, 200, 300, 400, 500, 600, 750, 1000, 1500, 2000, 2500, 3000, 4000)
 SLOW_RATES = (20, 30, 40, 50, 60, 75, 100, 150)
 # Targets (issue 14): the share of the wire-time limit held with no overrun, per baud rate, for
 # the knee (3 servos) and the 12-servo chain.

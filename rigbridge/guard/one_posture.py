@@ -73,6 +73,7 @@ class OnePostureLane:
                                for i, servo, _, _, _, low, high, own, lowest, highest in self.servos],
                               self.static_lower, self.static_upper, self.has_modifiers, names)
         self.quiet_ticks: QuietTicks = compile_function(source, "ticks", names, "guard: quiet ticks")
+        self.segment = self.postures.segment(PATH_SAMPLE_STEP, MAX_PATH_SAMPLES, PLAN_SAMPLES)
 
     def plan(self, requests: Requests, by_param: Flags, t_s: float) -> Command:
         guard = self.guard
@@ -220,20 +221,29 @@ class OnePostureLane:
 
     def _short_segment_inside(self, start: list[float], end: list[float]) -> bool | None:
         """``Guard._segment_inside`` of a short segment, sample by sample (``Guard._samples``'
-        fractions and arithmetic); None: too many samples for one posture at a time."""
+        fractions and arithmetic); None: too many samples for one posture at a time, or a move
+        that is not finite (both go the batch path)."""
+        answer = self.segment(start, end, PATH_TOLERANCE)  # the Modifiers' and Couplings' Dofs alone
+        if answer is not None:
+            return answer
         span = 0.0  # np.max of the moves, initial 0
         moves = [e - s for s, e in zip(start, end)]
         for move in moves:
             move = abs(move)
             if move > span or move != move:
                 span = move
+        if not span < math.inf:  # numpy's samples of a move that is not finite: the batch path's
+            return None
         count = int(min(MAX_PATH_SAMPLES, max(2, math.ceil(span / PATH_SAMPLE_STEP) + 1)))
         if count > PLAN_SAMPLES:
             return None
-        final = count - 1
+        inside, final = self.postures.inside, count - 1
         step = 1.0 / final  # np.linspace's fractions: k * step, the last exactly 1
-        fractions = [k * step for k in range(final)] + [1.0]
-        return self.postures.segment_inside(start, moves, fractions, PATH_TOLERANCE)
+        for k in range(count):
+            f = k * step if k < final else 1.0
+            if not inside([s + f * m for s, m in zip(start, moves)], PATH_TOLERANCE):
+                return False
+        return True
 
     # ---- stage 4: ticks ---------------------------------------------------------------------
 

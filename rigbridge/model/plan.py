@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, NamedTuple
 from rigbridge.errors import PostureError
 from rigbridge.model.dof import CurveInput
 from rigbridge.model.plan_source import (
+    Segment,
     Within,
     compile_inside,
     compile_resolver,
@@ -108,8 +109,7 @@ class PosturePlan:
         self._inside = compile_inside(self._steps, self._param_read)
         self._values = compile_values(self._steps, len(self.dof_names), self._param_read)
         self._withins: dict[frozenset[int], Within] = {}
-        shaped = frozenset(step.dof for step in self._steps if step.bounds or step.drive is not None)
-        self._segment = compile_segment(self._steps, self._param_read, shaped, BOX_SPAN)
+        self._segments: dict[tuple[float, int, int], Segment] = {}
 
     def resolve(self, requests: Sequence[float], by_param: Sequence[bool] | None = None,
                 clamp: bool = False) -> OnePosture:
@@ -156,20 +156,20 @@ class PosturePlan:
         values and limits compared, each Dof as soon as it is resolved."""
         return self._inside(values_in, tolerance)
 
-    def segment_inside(self, start: Sequence[float], moves: Sequence[float], fractions: Sequence[float],
-                       tolerance: float) -> bool:
-        """Whether every posture ``start + f * moves`` (per Dof), f in ``fractions`` (0 and 1
-        among them), is ``inside``. Where every Dof in a box has both ends inside it, only the
-        Dofs a Modifier bounds or a Coupling drives are resolved at each sample."""
-        if tolerance >= BOX_TOLERANCE:
-            shaped_only = self._segment(start, moves, fractions, tolerance)
-            if shaped_only is not None:
-                return shaped_only
-        inside = self._inside
-        for f in fractions:
-            if not inside([s + f * m for s, m in zip(start, moves)], tolerance):
-                return False
-        return True
+    def segment(self, sample_step: float, most_samples: int, at_once: int) -> Segment:
+        """A function ``(start, end, tolerance)``: whether every sample of the straight move
+        from posture ``start`` to ``end`` is ``inside``, the samples one every ``sample_step``
+        of the largest move (2 to ``most_samples``, np.linspace's fractions); None where it
+        does not answer (more than ``at_once`` samples, a Dof in a box with an end outside, see
+        rigbridge.model.plan_source.segment_source): only the Dofs a Modifier bounds or a
+        Coupling drives are resolved at each sample."""
+        key = (sample_step, most_samples, at_once)
+        if key not in self._segments:
+            shaped = frozenset(step.dof for step in self._steps if step.bounds or step.drive is not None)
+            self._segments[key] = compile_segment(self._steps, self._param_read, shaped, sample_step=sample_step,
+                                                  most_samples=most_samples, at_once=at_once, box_span=BOX_SPAN,
+                                                  box_tolerance=BOX_TOLERANCE)
+        return self._segments[key]
 
 
 def _dof_step(body: Body, i: int) -> _DofStep:

@@ -27,7 +27,7 @@ Resolver = Callable[[Sequence[float], Sequence[bool], bool, bool], Lists]
 Inside = Callable[[Sequence[float], float], bool]
 ValuesOf = Callable[[Sequence[float]], list[float]]
 Within = Callable[[Sequence[float]], bool]
-Segment = Callable[[Sequence[float], Sequence[float], Sequence[float], float], "bool | None"]
+Segment = Callable[[Sequence[float], Sequence[float], float], "bool | None"]
 
 
 def _step_lines(steps: Sequence[_DofStep], param_read: frozenset[int], names: dict[str, object], mode: str,
@@ -38,7 +38,7 @@ def _step_lines(steps: Sequence[_DofStep], param_read: frozenset[int], names: di
     ``mode`` "run": ``Body.resolve`` whole, into lists. "values": its values alone, by value
     and unclamped (a range only where a parameter is read). "inside": by value, unclamped, only
     the parameters read, and a return of False as soon as a Dof lies outside its range widened
-    by ``tolerance``. "segment": "inside" at the posture ``start + f * moves``, for the
+    by ``tolerance``. "segment": "inside" at the posture ``s<i> + f * m<i>``, for the
     ``needed`` Dofs only, comparing the ``checked`` ones. "within": the ``needed`` Dofs by
     value, unclamped, and each ``checked`` Dof's number in the posture compared with its range.
     """
@@ -79,7 +79,7 @@ def _step_lines(steps: Sequence[_DofStep], param_read: frozenset[int], names: di
         elif mode in ("inside", "values", "within"):
             out.append(f"v = float(requests[{i}])")
         elif mode == "segment":  # the sample's value, as ``start + f * (end - start)`` gives it
-            out.append(f"v = float(start[{i}] + f * moves[{i}])")
+            out.append(f"v = float(s{i} + f * m{i})")
         else:
             out += [f"if by_param[{i}]:",
                     f"    v = lo + float(requests[{i}]) * (hi - lo) if lo <= hi else NAN",
@@ -157,21 +157,37 @@ def within_source(steps: Sequence[_DofStep], param_read: frozenset[int], checked
     return "\n".join(lines) + "\n", names
 
 
-def segment_source(steps: Sequence[_DofStep], param_read: frozenset[int], checked: frozenset[int],
-                   box_span: float) -> tuple[str, dict]:
-    """The source of ``segment(start, moves, fractions, tolerance)``: ``inside`` at each posture
-    ``start + f * moves`` for f in ``fractions``, comparing only the ``checked`` Dofs (and
-    resolving only what they read); None unless every other Dof (in a box: a static range, no
-    Coupling) has both ends in its range and within +-``box_span``."""
+def segment_source(steps: Sequence[_DofStep], param_read: frozenset[int], checked: frozenset[int], *,
+                   sample_step: float, most_samples: int, at_once: int, box_span: float,
+                   box_tolerance: float) -> tuple[str, dict]:
+    """The source of ``segment(start, end, tolerance)``: whether every sample of the straight
+    move ``start -> end`` is ``inside``, with the guard's samples (``Guard._samples``: one
+    every ``sample_step`` of the largest move, 2 to ``most_samples``, np.linspace's fractions
+    and arithmetic), comparing only the ``checked`` Dofs and resolving only what they read.
+
+    None where that shortcut does not hold: more than ``at_once`` samples, a move that is not
+    finite, a ``tolerance`` below
+    ``box_tolerance``, or a Dof in a box (a static range, no Coupling) with an end outside its
+    range or beyond +-``box_span`` (inside it, such a Dof stays inside along the move to within
+    rounding, far below the tolerance).
+    """
     names: dict[str, object] = {}
-    lines = ["def segment(start, moves, fractions, tolerance):"]
+    lines = ["def segment(start, end, tolerance):", f"    if tolerance < {constant(box_tolerance)}:",
+             "        return None", "    span = 0.0"]
+    for i, *_ in steps:
+        lines += [f"    s{i} = start[{i}]", f"    m{i} = end[{i}] - s{i}", f"    a = abs(m{i})",
+                  "    if a > span or a != a:", "        span = a"]  # np.max of the moves, NaN kept
+    lines += ["    if not span < INF:", "        return None",  # an infinite or NaN move: numpy's ceil, not math's
+              f"    count = int(min({most_samples}, max(2, math.ceil(span / {constant(sample_step)}) + 1)))",
+              f"    if count > {at_once}:", "        return None"]
     for i, low, high, bounds, drive in steps:
-        if not bounds and drive is None:  # in a box: both ends inside it, or None
+        if not bounds and drive is None:
             lo, hi = constant(max(low, -box_span)), constant(min(high, box_span))
-            lines += [f"    s = start[{i}]", f"    e = s + moves[{i}]",
-                      f"    if not ({lo} <= s <= {hi} and {lo} <= e <= {hi}):", "        return None"]
-    lines.append("    for f in fractions:")
-    lines += _step_lines(steps, param_read, names, "segment", _needed(steps, checked), checked) or ["        pass"]
+            lines += [f"    e = s{i} + m{i}", f"    if not ({lo} <= s{i} <= {hi} and {lo} <= e <= {hi}):",
+                      "        return None"]
+    lines += ["    final = count - 1", "    step = 1.0 / final", "    for k in range(count):",
+              "        f = k * step if k < final else 1.0"]  # np.linspace: k * step, the last exactly 1
+    lines += _step_lines(steps, param_read, names, "segment", _needed(steps, checked), checked)
     lines.append("    return True")
     return "\n".join(lines) + "\n", names
 
@@ -201,6 +217,6 @@ def compile_within(steps: Sequence[_DofStep], param_read: frozenset[int], checke
 
 
 def compile_segment(steps: Sequence[_DofStep], param_read: frozenset[int], checked: frozenset[int],
-                    box_span: float) -> Segment:
-    segment: Segment = _compiled(*segment_source(steps, param_read, checked, box_span), "segment")
+                    **sampling: Any) -> Segment:
+    segment: Segment = _compiled(*segment_source(steps, param_read, checked, **sampling), "segment")
     return segment

@@ -48,6 +48,7 @@ class _SyncReadPlan:
     what: str
     fast_what: str
     unpack: Unpack
+    signed: bool | None  # a plain integer item: whether it is signed (None: decode with ``unpack``)
     id_list: list[int]  # the ids, as a Fast Sync Read's status packet lists them
     fast_length: int  # the data length of that packet
     fast_offsets: tuple[int, ...]  # where each servo's data starts in it
@@ -62,6 +63,7 @@ class _SyncWritePlan:
     size: int
     what: str
     pack: Pack
+    plain: tuple[int, int, int, int]  # a plain integer's (lowest, highest, mask, size); lowest > highest: none
 
 
 class GroupTransfers:
@@ -93,15 +95,19 @@ class GroupTransfers:
         servo is pinged to name the missing one. ``while_waiting`` runs once, right after the
         first request went out (see ServoBus.sync_read).
         """
-        ids = tuple(dict.fromkeys(ids))  # a rig's ids are unique already: this keeps the plan's key
-        if not ids:
-            if while_waiting is not None:
-                while_waiting()
-            return {}
-        waiting = _Once(while_waiting) if while_waiting is not None else None
-        plan = self._read_plans.get((name, ids))
+        # A rig asks for the same tuple of ids every cycle: it is the plan's key as it stands.
+        plan = self._read_plans.get((name, ids)) if type(ids) is tuple else None
         if plan is None or plan.group.port is not self.link.port:
-            plan = self._read_plan(name, ids)
+            unique = tuple(dict.fromkeys(ids))
+            if not unique:
+                if while_waiting is not None:
+                    while_waiting()
+                return {}
+            plan = self._read_plans.get((name, unique))
+            if plan is None or plan.group.port is not self.link.port:
+                plan = self._read_plan(name, unique)
+        ids = plan.ids
+        waiting = _Once(while_waiting) if while_waiting is not None else None
         if not plan.sync:
             self.link.counters["sync_read_fallbacks"] += 1
             values = {i: int(self.registers.read(name, i)) for i in ids}
@@ -112,11 +118,10 @@ class GroupTransfers:
             model = self.link.models[plan.lacks_fast].name
             raise BusError(f"{plan.fast_what}: servo {plan.lacks_fast} ({model}) has no Fast Sync Read",
                            plan.lacks_fast, plan.fast_what)
-        blocks = None
         if fast or (fast is None and plan.lacks_fast is None and self.fast_sync_read is not False):
             probing = fast is None and self.fast_sync_read is None
             try:
-                blocks = self._fast_read(plan, probe=probing, while_waiting=waiting)
+                values = self._fast_read(plan, probe=probing, while_waiting=waiting)
             except BusError:
                 if not probing:
                     raise
@@ -124,15 +129,14 @@ class GroupTransfers:
                 blocks = self._group_read(plan.what, plan.group.txPacket, plan.expect, waiting)
                 self.link.counters["sync_reads"] += 1
                 self._fast_verdict(False, plan.what)
-            else:
-                if probing:
-                    self._fast_verdict(True, plan.what)
-                self.link.counters["fast_sync_reads"] += 1
-        if blocks is None:
-            blocks = self._group_read(plan.what, plan.group.txPacket, plan.expect, waiting)
-            self.link.counters["sync_reads"] += 1
-        unpack = plan.unpack
-        return {i: unpack(blocks[i]) for i in ids}
+                return _decoded(plan, blocks)
+            if probing:
+                self._fast_verdict(True, plan.what)
+            self.link.counters["fast_sync_reads"] += 1
+            return values
+        blocks = self._group_read(plan.what, plan.group.txPacket, plan.expect, waiting)
+        self.link.counters["sync_reads"] += 1
+        return _decoded(plan, blocks)
 
     def _read_plan(self, name: str, ids: tuple[int, ...]) -> _SyncReadPlan:
         """What a sync read of this item from these servos needs (made again for a new port)."""
@@ -145,7 +149,7 @@ class GroupTransfers:
         plan = _SyncReadPlan(item, ids, group, [(i, item.size) for i in ids],
                              link.protocol == 2 and all(p.features.sync_read for p in profiles),
                              next((i for i, p in zip(ids, profiles) if not p.features.fast_sync_read), None),
-                             f"SYNC READ {name}", f"FAST SYNC READ {name}", _codec(item)[0], list(ids),
+                             f"SYNC READ {name}", f"FAST SYNC READ {name}", _codec(item)[0], _signed(item), list(ids),
                              (item.size + 4) * len(ids), tuple(k * (item.size + 4) + 2 for k in range(len(ids))))
         self._read_plans[name, ids] = plan
         return plan
@@ -229,9 +233,9 @@ class GroupTransfers:
             raise self._group_failure(what, [i for i, _ in expect], failed, result)
 
     def _fast_read(self, plan: _SyncReadPlan, probe: bool = False,
-                   while_waiting: Callable[[], None] | None = None) -> Blocks:
-        """Fast Sync Read: one status packet, ID 0xFE, holding [error, id, data, crc] per servo.
-        A probe is one try; ``while_waiting`` runs between request and reply."""
+                   while_waiting: Callable[[], None] | None = None) -> dict[int, int]:
+        """Fast Sync Read: one status packet, ID 0xFE, holding [error, id, data, crc] per servo;
+        the values, decoded. A probe is one try; ``while_waiting`` runs between request and reply."""
         ids, size, what = plan.ids, plan.item.size, plan.fast_what
         if self.registers.return_levels:
             for i in ids:
@@ -259,7 +263,12 @@ class GroupTransfers:
                         if alerts or any(raw[0::segment]):
                             for i, error in zip(ids, raw[0::segment]):
                                 link.check_status(what, i, error)
-                        return {i: raw[k:k + size] for i, k in zip(ids, plan.fast_offsets)}
+                        if plan.signed is None:
+                            unpack = plan.unpack
+                            return {i: unpack(raw[k:k + size]) for i, k in zip(ids, plan.fast_offsets)}
+                        signed, from_bytes = plan.signed, int.from_bytes  # inline: no call per servo
+                        return {i: from_bytes(raw[k:k + size], "little", signed=signed)
+                                for i, k in zip(ids, plan.fast_offsets)}
                     entries = {raw[k + 1]: (raw[k], raw[k + 2:k + 2 + size]) for k in range(0, len(raw), segment)
                                if len(raw) >= k + segment}
                     if set(entries) == set(ids):
@@ -267,7 +276,7 @@ class GroupTransfers:
                             error = entries[i][0]
                             if error or alerts:  # else there is nothing to check: skipped, every cycle
                                 link.check_status(what, i, error)
-                        return {i: entries[i][1] for i in ids}
+                        return _decoded(plan, {i: entries[i][1] for i in ids})
                     result = COMM_RX_TIMEOUT if len(entries) < len(ids) else COMM_RX_CORRUPT
                 link.count_failure(result, attempt < retries)
             if probe:
@@ -294,12 +303,18 @@ class GroupTransfers:
             return
         ids = tuple(values)
         plan = self._write_plans.get((name, ids)) or self._write_plan(name, ids)
-        pack = plan.pack
         param: list[int] = []  # [id, data...] per servo: the SDK's Sync Write parameters
+        low, high, mask, size = plan.plain
         for i, value in values.items():
-            data = pack(int(value))
+            if type(value) is not int:
+                value = int(value)
+            if low <= value <= high:  # a plain integer that fits: its bytes, inline
+                param.append(i)
+                param += (value & mask).to_bytes(size, "little")
+                continue
+            data = plan.pack(value)
             if data is None:
-                data = self.registers.encode(plan.item, int(value), i)  # raises the error that names the servo
+                data = self.registers.encode(plan.item, value, i)  # raises the error that names the servo
             param.append(i)
             param += data
         link = self.link
@@ -319,7 +334,7 @@ class GroupTransfers:
 
     def _write_plan(self, name: str, ids: tuple[int, ...]) -> _SyncWritePlan:
         item = self._common_item(name, ids)
-        plan = _SyncWritePlan(item, item.address, item.size, f"SYNC WRITE {name}", _codec(item)[1])
+        plan = _SyncWritePlan(item, item.address, item.size, f"SYNC WRITE {name}", _codec(item)[1], _plain(item))
         self._write_plans[name, ids] = plan
         return plan
 
@@ -369,6 +384,30 @@ class GroupTransfers:
         return next(iter(items.values()))
 
 
+def _decoded(plan: _SyncReadPlan, blocks: Blocks) -> dict[int, int]:
+    """Each servo's value from the data bytes of its status packet."""
+    if plan.signed is not None:  # a plain integer: int.from_bytes inline, no call per servo
+        signed, from_bytes = plan.signed, int.from_bytes
+        return {i: from_bytes(blocks[i], "little", signed=signed) for i in plan.ids}
+    unpack = plan.unpack
+    return {i: unpack(blocks[i]) for i in plan.ids}
+
+
+def _plain(item: ControlItem) -> tuple[int, int, int, int]:
+    """(lowest, highest, mask, size) of a plain integer item; an empty range for any other."""
+    signed = _signed(item)
+    bits = 8 * item.size
+    if signed is None:
+        return 1, 0, 0, item.size
+    low, high = (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if signed else (0, (1 << bits) - 1)
+    return low, high, (1 << bits) - 1, item.size
+
+
+def _signed(item: ControlItem) -> bool | None:
+    """Whether a plain integer item is signed; None for any other encoding."""
+    return {"unsigned": False, "twos_complement": True}.get(item.encoding)
+
+
 def _codec(item: ControlItem) -> tuple[Unpack, Pack]:
     """Quick equivalents of ``item.decode``/``item.encode`` on bytes, for the per-cycle path."""
     size, signed = item.size, item.encoding == "twos_complement"
@@ -388,7 +427,7 @@ def _codec(item: ControlItem) -> tuple[Unpack, Pack]:
     mask = (1 << bits) - 1
 
     def unpack(data: list[int]) -> int:
-        return int.from_bytes(bytes(data), "little", signed=signed)
+        return int.from_bytes(data, "little", signed=signed)  # from any iterable of byte values
 
     def pack(value: int) -> list[int] | None:
         return list((value & mask).to_bytes(size, "little")) if low <= value <= high else None

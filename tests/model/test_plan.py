@@ -256,8 +256,8 @@ def test_plan_resolves_random_bodies_as_the_batch_does(draw):
 
 @st.composite
 def segments(draw: st.DrawFn, body: Body) -> tuple[list[float], list[float]]:
-    """Two postures, or half the time a posture and a short move from it (a guard's tick,
-    often across an edge it was drawn next to)."""
+    """Two postures, or half the time a posture and a move of up to 3 units a Dof from it (a
+    guard's tick, often across an edge it was drawn next to, often short enough to answer)."""
     start, _, _ = draw(postures(body))
     if draw(st.booleans()):  # from inside the limits where there are any, by up to 3 units a Dof
         clamped = body.plan.resolve(start, clamp=True).values
@@ -267,34 +267,52 @@ def segments(draw: st.DrawFn, body: Body) -> tuple[list[float], list[float]]:
     return start, end
 
 
-def assert_segment_agrees(body: Body, start: list[float], end: list[float], count: int) -> None:
-    """``segment_inside`` against every sample of the segment resolved as a batch (the batch
-    guard's ``_segment_inside``), for the fractions np.linspace gives."""
-    fractions = np.linspace(0.0, 1.0, count)
-    moves = [e - s for s, e in zip(start, end)]
+SAMPLE_STEP, MOST_SAMPLES, AT_ONCE = 0.25, 64, 8  # the guard's (rigbridge.guard.tolerances)
+
+
+def assert_segment_agrees(body: Body, start: list[float], end: list[float]) -> bool:
+    """``segment`` against every sample of the move resolved as a batch (the batch guard's
+    ``_samples`` and ``_segment_inside``), where it answers; whether it answered."""
     with np.errstate(all="ignore"):
-        samples = np.array(start) + fractions[:, None] * np.array(moves)
+        moves = np.array(end) - np.array(start)
+        span = float(np.max(np.abs(moves), initial=0.0))
+        count = int(min(MOST_SAMPLES, max(2, np.ceil(span / SAMPLE_STEP) + 1)))
+        samples = np.array(start) + np.linspace(0.0, 1.0, count)[:, None] * moves
         batch = body.resolve(samples)
+    answered = False
     for tolerance in (0.0, 0.05):
+        answer = body.plan.segment(SAMPLE_STEP, MOST_SAMPLES, AT_ONCE)(start, end, tolerance)
+        if answer is None:
+            continue
+        assert count <= AT_ONCE and tolerance > 0
         expected = bool(np.all((batch.values >= batch.lower - tolerance) & (batch.values <= batch.upper + tolerance)))
-        assert body.plan.segment_inside(start, moves, fractions.tolist(), tolerance) == expected
+        assert answer == expected
+        answered = True
+    return answered
 
 
 @pytest.mark.parametrize("name", BUNDLED)
 @settings(max_examples=200, deadline=None)
-@given(draw=st.data(), count=st.integers(2, 8))
-def test_a_segment_is_inside_as_its_samples_are_in_a_batch(name, draw, count):
+@given(draw=st.data())
+def test_a_segment_is_inside_as_its_samples_are_in_a_batch(name, draw):
     body = bundled(name)
     start, end = draw.draw(segments(body))
-    assert_segment_agrees(body, start, end, count)
+    assert_segment_agrees(body, start, end)
 
 
 @settings(max_examples=300, deadline=None)
-@given(draw=st.data(), count=st.integers(2, 8))
-def test_a_segment_of_a_random_body_is_inside_as_its_samples_are(draw, count):
+@given(draw=st.data())
+def test_a_segment_of_a_random_body_is_inside_as_its_samples_are(draw):
     body = draw.draw(random_bodies())
     start, end = draw.draw(segments(body))
-    assert_segment_agrees(body, start, end, count)
+    assert_segment_agrees(body, start, end)
+
+
+def test_the_segment_shortcut_answers_short_moves_inside_the_boxes(arm, knee):
+    """Where it answers is where the guard lives: a short move from inside the limits."""
+    for body in (arm, knee):
+        rest = body.plan.resolve(body.rest_values.tolist(), clamp=True).values
+        assert assert_segment_agrees(body, rest, [v + 0.3 for v in rest])
 
 
 # ---- the plan itself ----------------------------------------------------------------------
