@@ -98,9 +98,9 @@ class OnePostureLane:
     def _limit(self, asked: OnePosture, requests: list[float], flags: Sequence[bool] | None, t_s: float,
                last: list[float]) -> list[float] | None:
         values, lower, upper = asked.values, asked.lower, asked.upper
-        outside = [i for i, (v, lo, hi) in enumerate(zip(values, lower, upper)) if not lo <= v <= hi]
-        if not outside:
+        if asked.inside:
             return values
+        outside = [i for i, (v, lo, hi) in enumerate(zip(values, lower, upper)) if not lo <= v <= hi]
         guard, names = self.guard, self.names
         for i in outside:
             lo, hi, v = lower[i], upper[i], values[i]
@@ -117,8 +117,8 @@ class OnePostureLane:
                                  f"{which} {limit:g}{why}")
         clamped = self.postures.resolve(requests, flags, clamp=True)
         given = clamped.values
-        for i, (lo, hi) in enumerate(zip(clamped.lower, clamped.upper)):
-            if not lo <= hi:
+        for i, (lo, hi) in enumerate(zip(clamped.lower, clamped.upper)) if not clamped.inside else ():
+            if not lo <= hi:  # (every clamped value inside: every range is feasible)
                 guard._note(t_s, names[i], values[i], last[i], INFEASIBLE,
                             "no feasible range once the Dofs it depends on were clamped")
                 return None

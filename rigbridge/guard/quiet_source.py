@@ -35,24 +35,32 @@ def pace_source(v_max: Sequence[float], a_max: Sequence[float], independent: Seq
     lines = ["def pace(target, last, last_target, speed, dt):", "    out = list(target)"]
     for i, (v, a, own, tol) in enumerate(zip(v_max, a_max, independent, tolerance)):
         lines += [f"    g = target[{i}]", f"    s = last[{i}]", "    d = g - s"]
+        step: list[str] = []  # _paced's step for this Dof
         if v == math.inf and a == math.inf:  # no limit: _paced's shortcut
-            lines.append("    c = d / dt")
+            step.append("c = d / dt")
         else:
-            lines.append("    w = d / dt")
+            step.append("w = d / dt")
             if a == math.inf:  # no braking term: the cap is v_max whatever the target's speed (NaN too)
-                lines.append(f"    cap = {constant(v)}")
+                step.append(f"cap = {constant(v)}")
             else:
-                lines += [f"    h = {constant(a)} * dt / 2",
-                          f"    cap = (math.sqrt(h * h + 2.0 * {constant(a)} * abs(d)) - h) + "
-                          f"(abs(g - last_target[{i}]) / dt if last_target is not None else 0.0)",
-                          f"    if not cap < {constant(v)}:", f"        cap = {constant(v)}"]
-            lines += ["    c = -cap if -cap > w else w", "    if cap < c:", "        c = cap"]
+                step += [f"h = {constant(a)} * dt / 2",
+                         f"cap = (math.sqrt(h * h + 2.0 * {constant(a)} * abs(d)) - h) + "
+                         f"(abs(g - last_target[{i}]) / dt if last_target is not None else 0.0)",
+                         f"if not cap < {constant(v)}:", f"    cap = {constant(v)}"]
+            step += ["c = -cap if -cap > w else w", "if cap < c:", "    c = cap"]
             if a != math.inf:  # the acceleration clip around the last speed (with a = inf it keeps c)
-                lines += [f"    a_dt = {constant(a)} * dt", f"    low = speed[{i}] - a_dt",
-                          f"    high = speed[{i}] + a_dt", "    c = low if low > c else c",
-                          "    if high < c:", "        c = high"]
-        lines += ["    m = c * dt", "    p = s + (d if abs(m) > abs(d) else m)",
-                  f"    if abs(p - g) > {tol!r}:", "        return None"]
+                step += [f"a_dt = {constant(a)} * dt", f"low = speed[{i}] - a_dt",
+                         f"high = speed[{i}] + a_dt", "c = low if low > c else c",
+                         "if high < c:", "    c = high"]
+        step += ["m = c * dt", "p = s + (d if abs(m) > abs(d) else m)",
+                 f"if abs(p - g) > {tol!r}:", "    return None"]
+        if a != math.inf:
+            # A Dof at rest that stays: with no distance and no speed every cap and clip leaves
+            # a zero step (or one of a few ulps, which d = 0 discards), so p = s + 0 = s.
+            lines += [f"    if d == 0.0 and speed[{i}] == 0.0:", "        p = s", "    else:"]
+            lines += ["        " + line for line in step]
+        else:
+            lines += ["    " + line for line in step]
         if own:  # an independent Dof keeps its paced value; a driven one its Coupling's
             lines.append(f"    out[{i}] = p")
     lines.append("    return out")

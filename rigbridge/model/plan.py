@@ -68,13 +68,15 @@ class OnePosture:
     """One resolved posture: lists of floats in ``body.dof_names`` order, like one row of
     ``Resolved``. A value is NaN where a parameter (or a clamp) met an empty range."""
 
-    __slots__ = ("lower", "params", "upper", "values")
+    __slots__ = ("inside", "lower", "params", "upper", "values")
 
-    def __init__(self, values: list[float], params: list[float], lower: list[float], upper: list[float]):
+    def __init__(self, values: list[float], params: list[float], lower: list[float], upper: list[float],
+                 inside: bool):
         self.values = values
         self.params = params
         self.lower = lower
         self.upper = upper
+        self.inside = inside  # every value within its effective range (``all_within``), as resolved
 
     def feasible(self, i: int) -> bool:
         """Whether Dof i's effective range is non-empty (False where a bound is NaN)."""
@@ -147,7 +149,7 @@ class PosturePlan:
     def limits(self, values_in: Sequence[float]) -> tuple[list[float], list[float]]:
         """The effective (lower, upper) limits at the posture of these values: ``resolve``'s
         ``lower`` and ``upper``, without the parameters nothing reads."""
-        _, _, lower, upper = self._run(values_in, self._by_value, False, False)
+        _, _, lower, upper, _ = self._run(values_in, self._by_value, False, False)
         return lower, upper
 
     def inside(self, values_in: Sequence[float], tolerance: float) -> bool:

@@ -22,7 +22,7 @@ from rigbridge.generated import compile_function, constant
 if TYPE_CHECKING:
     from rigbridge.model.plan import _DofStep
 
-Lists = tuple[list[float], list[float], list[float], list[float]]  # values, params, lower, upper
+Lists = tuple[list[float], list[float], list[float], list[float], bool]  # values, params, lower, upper, all within
 Resolver = Callable[[Sequence[float], Sequence[bool], bool, bool], Lists]
 Inside = Callable[[Sequence[float], float], bool]
 ValuesOf = Callable[[Sequence[float]], list[float]]
@@ -94,7 +94,8 @@ def _step_lines(steps: Sequence[_DofStep], param_read: frozenset[int], names: di
             out.append(f"p{i} = ({param}) if every_param else NAN")
         out.append(f"v{i} = v")
         if mode == "run":
-            out += [f"values[{i}] = v", f"params[{i}] = p{i}", f"lower[{i}] = lo", f"upper[{i}] = hi"]
+            out += [f"values[{i}] = v", f"params[{i}] = p{i}", f"lower[{i}] = lo", f"upper[{i}] = hi",
+                    "if not lo <= v <= hi:", "    within = False"]
         elif mode == "values":
             out.append(f"values[{i}] = v")
         elif mode == "within":
@@ -107,13 +108,14 @@ def _step_lines(steps: Sequence[_DofStep], param_read: frozenset[int], names: di
 
 
 def resolver_source(steps: Sequence[_DofStep], n_dofs: int, param_read: frozenset[int]) -> tuple[str, dict]:
-    """The source of ``run(requests, by_param, clamp, every_param)`` and the globals it reads."""
+    """The source of ``run(requests, by_param, clamp, every_param)`` and the globals it reads;
+    ``run`` gives the four lists and whether every value lies within its range."""
     names: dict[str, object] = {}
     lines = ["def run(requests, by_param, clamp, every_param):",
              f"    values = [NAN] * {n_dofs}", f"    params = [NAN] * {n_dofs}",
-             f"    lower = [NAN] * {n_dofs}", f"    upper = [NAN] * {n_dofs}"]
+             f"    lower = [NAN] * {n_dofs}", f"    upper = [NAN] * {n_dofs}", "    within = True"]
     lines += _step_lines(steps, param_read, names, "run")
-    lines.append("    return values, params, lower, upper")
+    lines.append("    return values, params, lower, upper, within")
     return "\n".join(lines) + "\n", names
 
 

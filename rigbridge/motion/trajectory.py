@@ -35,7 +35,11 @@ class Trajectory:
         # The same, as plain floats, for one instant at a time (``request_at``, every tick).
         self._rest = body.rest_values.tolist()
         self._flags: list[bool] = self._by_param.tolist()
-        self._track_lists = [(index, times.tolist(), targets.tolist()) for index, times, targets in self._tracks]
+        # Tracks keyed at the same times (a script's keyframes set every Dof) share one search.
+        groups: dict[tuple[float, ...], list[tuple[int, list[float]]]] = {}
+        for index, times, targets in self._tracks:
+            groups.setdefault(tuple(times.tolist()), []).append((index, targets.tolist()))
+        self._track_groups = [(list(times), tracks) for times, tracks in groups.items()]
 
     @property
     def start_s(self) -> float:
@@ -57,8 +61,8 @@ class Trajectory:
         """``requests`` at one instant, as plain floats (one row, np.interp's arithmetic), and
         the flags of which are parameters (one list, the same every call: do not change it)."""
         out = list(self._rest)
-        for index, times, targets in self._track_lists:
-            out[index] = _interp_held(time_s, times, targets)
+        for times, tracks in self._track_groups:
+            _interp_held_into(out, time_s, times, tracks)
         return out, self._flags
 
     def resolve(self, times_s: np.ndarray) -> Resolved:
@@ -78,23 +82,31 @@ class Trajectory:
         return posture
 
 
-def _interp_held(x: float, xs: list[float], ys: list[float]) -> float:
-    """``np.interp`` of one number (xs rising): held at the end values outside them; an exact
-    keyframe time gives its value; between, numpy's slope formula, in its order."""
+def _interp_held_into(out: list[float], x: float, xs: list[float], tracks: list[tuple[int, list[float]]]) -> None:
+    """``np.interp`` of one number (xs rising) for each track ``(index, ys)`` into ``out[index]``:
+    held at the end values outside xs; an exact keyframe time gives its value; between, numpy's
+    slope formula, in its order. The position in xs is found once for all the tracks."""
     if x != x:
-        return x
-    if x < xs[0]:
-        return ys[0]
-    if x > xs[-1]:
-        return ys[-1]
+        for index, _ in tracks:
+            out[index] = x
+        return
+    if x < xs[0] or x > xs[-1]:
+        end = 0 if x < xs[0] else -1
+        for index, ys in tracks:
+            out[index] = ys[end]
+        return
     j = bisect.bisect_right(xs, x) - 1
     if j == len(xs) - 1 or xs[j] == x:
-        return ys[j]
-    slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
-    value = slope * (x - xs[j]) + ys[j]
-    if value != value:  # numpy's second try, from the right end of the segment
-        value = slope * (x - xs[j + 1]) + ys[j + 1]
-        if value != value and ys[j] == ys[j + 1]:
-            value = ys[j]
-    return value
+        for index, ys in tracks:
+            out[index] = ys[j]
+        return
+    x0, x1 = xs[j], xs[j + 1]
+    for index, ys in tracks:
+        slope = (ys[j + 1] - ys[j]) / (x1 - x0)
+        value = slope * (x - x0) + ys[j]
+        if value != value:  # numpy's second try, from the right end of the segment
+            value = slope * (x - x1) + ys[j + 1]
+            if value != value and ys[j] == ys[j + 1]:
+                value = ys[j]
+        out[index] = value
 

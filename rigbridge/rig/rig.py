@@ -263,11 +263,13 @@ class Rig:
         command = self._planned_command(requests, by_param, t_s)
         # Checked after the guard's work, right before sending: the silence the servos count
         # runs from the last packet they got to the one about to go.
-        if self._last_packet_s is not None and self.clock.now_s() - self._last_packet_s > self._pause_s:
-            if self._after_pause(self.clock.now_s() - self._last_packet_s):
+        now_s = self.clock.now_s()
+        if self._last_packet_s is not None and now_s - self._last_packet_s > self._pause_s:
+            if self._after_pause(now_s - self._last_packet_s):
                 command = self.guard.plan(requests, by_param, t_s)  # from where the joints stopped
+            now_s = self.clock.now_s()
         self.guard.commit(command)
-        self._last_packet_s = self.clock.now_s()
+        self._last_packet_s = now_s
         self.bus.sync_write("Goal Position", command.goals)
         self._planned = None
         plan_next = None if upcoming is None else (lambda: self._plan_ahead(upcoming))

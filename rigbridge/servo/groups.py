@@ -248,7 +248,8 @@ class GroupTransfers:
             for attempt in range(retries + 1):
                 link.counters["sent"] += 1
                 try:  # the happy path without a context manager: it runs every cycle
-                    result = plan.group.fastSyncReadTxPacket()
+                    # The SDK's Fast Sync Read request (GroupSyncRead.fastSyncReadTxPacket without its checks)
+                    result = link.packets.syncReadTx(link.port, plan.item.address, size, plan.id_list, len(ids), True)
                     if result == COMM_SUCCESS:
                         if while_waiting is not None:
                             while_waiting()

@@ -43,6 +43,9 @@ def test_the_quiet_pace_is_the_pace_that_notes_nothing(request, name, data, rate
     step = data.draw(st.sampled_from([0.01, 0.5, 5.0]))  # per Dof: within a tick's reach, or not
     target = [x + data.draw(near(0.0, step)) for x in last]
     speed = [data.draw(near(0.0, 200.0)) for _ in range(n)]
+    for i in range(n):  # some Dofs at rest where they stay (the quiet pace's shortcut)
+        if data.draw(st.booleans()):
+            target[i], speed[i] = last[i], 0.0
     last_target = data.draw(st.one_of(st.none(), st.just([t + data.draw(near(0.0, step)) for t in target])))
     guard._last, guard._velocity, guard._last_target = last, speed, last_target
     guard._pending = []

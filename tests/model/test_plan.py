@@ -180,7 +180,7 @@ def assert_plan_agrees(body: Body, requests: list[float], by_param: list[bool], 
     assert [one.feasible(i) for i in range(n)] == batch.feasible[0].tolist()
     assert [one.within_limits(i) for i in range(n)] == batch.within_limits[0].tolist()
     assert one.all_feasible() == bool(batch.feasible.all())
-    assert one.all_within() == bool(batch.within_limits.all())
+    assert one.all_within() == one.inside == bool(batch.within_limits.all())
     # The guard's shortcuts on values: the limits alone, and inside-by-a-tolerance with an early stop.
     with np.errstate(all="ignore"):
         by_value = body.resolve(np.array([requests]))
