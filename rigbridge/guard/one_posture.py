@@ -22,9 +22,8 @@ from rigbridge.errors import GuardError, LimitError
 from rigbridge.generated import compile_function
 from rigbridge.guard.audit import ACCELERATION, CALIBRATED, INFEASIBLE, LIMIT, SERVO_LIMIT, VELOCITY
 from rigbridge.guard.command import Command
-from rigbridge.guard.quiet_source import QuietPace, QuietTicks, pace_source, ticks_source
+from rigbridge.guard.tick_source import Paced, QuietPace, QuietTicks, pace_source, paced_source, ticks_source
 from rigbridge.guard.tolerances import (
-    CHANGED,
     MAX_PATH_SAMPLES,
     MAX_ROUNDING_STEPS,
     PATH_SAMPLE_STEP,
@@ -62,10 +61,9 @@ class OnePostureLane:
         self.follows = {i: (source, coupling.curve.at) for i, (source, coupling) in guard._coupling_of.items()
                         if coupling.input is CurveInput.VALUE}
         self.driven = frozenset(guard._coupling_of)
-        self._pacing_dt = 0.0
-        self._pacing_table: list[tuple[float, float, float, float, bool]] = []
         # A quiet tick (nothing paced, clamped or rounded inwards) runs these instead of the
-        # stages' loops (rigbridge.guard.quiet_source); they give up where a stage would note.
+        # stages' loops (rigbridge.guard.tick_source); they give up where a stage would note.
+        self.paced: Paced = compile_function(paced_source(self.v_max, self.a_max), "paced", {}, "guard: pacing")
         self.quiet_pace: QuietPace = compile_function(
             pace_source(self.v_max, self.a_max, self.independent, self.tolerance), "pace", {}, "guard: quiet pace")
         names: dict[str, object] = {"within": self.postures.within([i for i, *_ in self.servos])}
@@ -166,44 +164,11 @@ class OnePostureLane:
     def _paced(self, target: list[float], last: list[float]) -> tuple[list[float], list[str]]:
         """Every Dof one tick from ``last`` towards ``target`` within its limits, and which
         limit held it back: ``Guard._paced``'s operations in its order, ``min``/``max`` spelt
-        out as the comparisons they make (NaN stays where they keep it)."""
+        out as the comparisons they make (NaN stays where they keep it), as generated code
+        (rigbridge.guard.tick_source.paced_source)."""
         guard = self.guard
-        dt = guard.dt_s
-        last_target = guard._last_target
-        out: list[float] = []
-        reasons: list[str] = []
-        for i, (goal, start, speed, (v_max, a_max, a_dt, half, free)) in enumerate(
-                zip(target, last, guard._velocity, self._pacing(dt))):
-            distance = goal - start
-            if free:  # no limit at all: the caps and clips leave distance / dt as it is
-                capped = velocity = distance / dt
-            else:
-                target_speed = abs(goal - last_target[i]) / dt if last_target is not None else 0.0
-                stoppable = math.sqrt(half * half + 2.0 * a_max * abs(distance)) - half if a_max != math.inf \
-                    else math.inf
-                cap = stoppable + target_speed
-                if not cap < v_max:  # min(v_max, cap)
-                    cap = v_max
-                wanted = distance / dt
-                capped = -cap if -cap > wanted else wanted  # max(wanted, -cap)
-                if cap < capped:  # min(capped, cap)
-                    capped = cap
-                low, high = speed - a_dt, speed + a_dt
-                velocity = low if low > capped else capped
-                if high < velocity:
-                    velocity = high
-            moved = velocity * dt
-            out.append(start + (distance if abs(moved) > abs(distance) else moved))
-            reasons.append(VELOCITY if abs(capped - velocity) <= CHANGED else ACCELERATION)
-        return out, reasons
-
-    def _pacing(self, dt: float) -> list[tuple[float, float, float, float, bool]]:
-        """Per Dof at this tick length: (v_max, a_max, a_max dt, a_max dt / 2, no limit at all)."""
-        if self._pacing_dt != dt:
-            self._pacing_table = [(v, a, a * dt, a * dt / 2, v == math.inf and a == math.inf)
-                                  for v, a in zip(self.v_max, self.a_max)]
-            self._pacing_dt = dt
-        return self._pacing_table
+        out, by_acceleration = self.paced(target, last, guard._last_target, guard._velocity, guard.dt_s)
+        return out, [ACCELERATION if a else VELOCITY for a in by_acceleration]
 
     # ---- stage 3: the path ------------------------------------------------------------------
 

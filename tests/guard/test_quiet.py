@@ -1,4 +1,4 @@
-"""The guard's quiet tick (rigbridge.guard.quiet_source) is its general stages when they have
+"""The guard's quiet tick (rigbridge.guard.tick_source) is its general stages when they have
 nothing to note: where the generated pacing or ticks answer, they give the general stage's
 floats and goals exactly, and the general stage notes nothing; where they give up, it notes an
 intervention. Drawn around the limits, the calibrated ranges and the servos' own limits, with
