@@ -153,10 +153,10 @@ def measure(name: str, motion_name: str, spend: Budget) -> list[dict]:
         parts = ", ".join(f"{k} {v * us:.0f}" for k, v in stages.items())
         bus = (stages["sync write"] + stages["sync read"]) * us
         note = (f"the bus alone is {bus:.0f} us against the SDK's {theirs * us:.0f}; on top of it the guard "
-                f"({stages['guard.step'] * us:.0f} us, in plain floats: resolving, pacing, the path and the "
-                f"rounding, each a Python loop over the Dofs) and the inverse calibration "
-                f"({stages['inverse calibration'] * us:.0f} us: the measured posture resolved) leave the SDK's "
-                f"cycle behind; stages in us: {parts} (docs/benchmarks.md: the floor)")
+                f"({stages['guard.step'] * us:.0f} us: generated straight-line code for resolving, pacing, the "
+                f"path and the ticks, the general stages where it intervenes) and the inverse calibration "
+                f"({stages['inverse calibration'] * us:.0f} us: the measured posture, generated per rig) leave "
+                f"the SDK's cycle behind; stages in us: {parts} (docs/benchmarks.md: the floor)")
     label = f"command path, {name} ({len(case.ids)} servos)"
     rows = [row(f"{label}: bridge cycle", ours * us, "us", peer=f"dynamixel-sdk sync write + {read}",
                 peer_value=theirs * us, target=f"<= {TARGET:g}x peer", met=met, note=note)]
