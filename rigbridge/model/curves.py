@@ -47,6 +47,12 @@ class Curve(ABC):
         """Evaluate at one float without numpy. Every curve here overrides this fallback."""
         return float(self(x))
 
+    def at_source(self, x: str, out: str, names: dict[str, object], key: str) -> list[str] | None:
+        """``out = self.at(x)`` as lines of Python for generated code (rigbridge.generated), the
+        same operations on the same floats; the tables it reads go into ``names`` under names
+        made from ``key``. None: call ``at``."""
+        return None
+
     def rescaled(self, x_factor: float, y_factor: float) -> Curve:
         """The same curve with its input and output in other units.
 
@@ -92,6 +98,9 @@ class Linear(Curve):
 
     def at(self, x: float) -> float:
         return float(self.slope * x + self.intercept)
+
+    def at_source(self, x: str, out: str, names: dict[str, object], key: str) -> list[str] | None:
+        return [f"{out} = float({self.slope!r} * {x} + {self.intercept!r})"]
 
     def reparametrised(self, x_factor: float, x_offset: float = 0.0,
                        y_factor: float = 1.0, y_offset: float = 0.0) -> Linear:
@@ -211,6 +220,14 @@ class PiecewiseLinear(_KnotCurve):
         x0, y0 = xs[k], self.y[k]
         return y0 + (x - x0) * (self.y[k + 1] - y0) / (self.x[k + 1] - x0)
 
+    def at_source(self, x: str, out: str, names: dict[str, object], key: str) -> list[str] | None:
+        xs, ys, last = f"xs_{key}", f"ys_{key}", len(self.x) - 2
+        names[xs], names[ys], names["bisect_right"] = self.x, self.y, bisect_right
+        # Locals with a leading underscore: the generated code around these lines has its own names.
+        return [f"_k = bisect_right({xs}, {x}) - 1", f"_k = 0 if _k < 0 else {last} if _k > {last} else _k",
+                f"_x0 = {xs}[_k]", f"_y0 = {ys}[_k]",
+                f"{out} = _y0 + ({x} - _x0) * ({ys}[_k + 1] - _y0) / ({xs}[_k + 1] - _x0)"]
+
 
 @dataclass(frozen=True)
 class SimmSpline(_KnotCurve):
@@ -258,6 +275,17 @@ class SimmSpline(_KnotCurve):
         x0, y0, b, c, d = self._pieces[len(xs) - 2 if k > len(xs) - 2 else k]
         dx = x - x0
         return y0 + dx * (b + dx * (c + dx * d))
+
+    def at_source(self, x: str, out: str, names: dict[str, object], key: str) -> list[str] | None:
+        xs, pieces, last = f"xs_{key}", f"pieces_{key}", len(self.x) - 2
+        names[xs], names[pieces], names["bisect_right"] = self.x, self._pieces, bisect_right
+        first_x, end_x = repr(self.x[0]), repr(self.x[-1])
+        (x0, y0, b0, _, _), (x1, y1, b1, _, _) = self._pieces[0], self._pieces[-1]
+        return [f"if {x} < {first_x}:", f"    {out} = {y0!r} + ({x} - {x0!r}) * {b0!r}",
+                f"elif {x} > {end_x}:", f"    {out} = {y1!r} + ({x} - {x1!r}) * {b1!r}",
+                "else:", f"    _k = bisect_right({xs}, {x}) - 1",
+                f"    _x0, _y0, _b, _c, _d = {pieces}[{last} if _k > {last} else _k]",
+                f"    _dx = {x} - _x0", f"    {out} = _y0 + _dx * (_b + _dx * (_c + _dx * _d))"]
 
 
 def _fmm_coefficients(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -47,10 +47,14 @@ def _step_lines(steps: Sequence[_DofStep], param_read: frozenset[int], names: di
     # What the needed Dofs read: "within" resolves no value that nothing reads.
     read_by = {b.source for step in steps for b in step.bounds} | {step.drive.source for step in steps if step.drive}
 
-    def curve(at: Callable[[float], float]) -> str:
-        name = f"c{len(names)}"
-        names[name] = at
-        return name
+    def evaluate(at: Callable[[float], float], x: str, out: str) -> list[str]:
+        """``out = at(x)``: the curve's own lines where it writes them (no call), else a call."""
+        key = f"c{len(names)}"
+        lines = getattr(getattr(at, "__self__", None), "at_source", lambda *_: None)(x, out, names, key)
+        if lines is not None:
+            return lines
+        names[key] = at
+        return [f"{out} = {key}({x})"]
 
     def read(source: int, reads_param: bool) -> str:
         return f"{'p' if reads_param else 'v'}{source}"
@@ -67,15 +71,15 @@ def _step_lines(steps: Sequence[_DofStep], param_read: frozenset[int], names: di
             # NaN-propagating, as np.maximum and np.minimum (Python's max() and min() keep or drop
             # a NaN depending on argument order).
             if min_at is not None:
-                out += [f"b = {curve(min_at)}({x})", "lo = b if b > lo or b != b else lo"]
+                out += [*evaluate(min_at, x, "b"), "lo = b if b > lo or b != b else lo"]
             if max_at is not None:
-                out += [f"b = {curve(max_at)}({x})", "hi = b if b < hi or b != b else hi"]
+                out += [*evaluate(max_at, x, "b"), "hi = b if b < hi or b != b else hi"]
         if mode == "within" and i not in read_by:
             out += [f"if not lo <= requests[{i}] <= hi:", "    return False"]
             lines += [pad + line for line in out]
             continue
         if drive is not None:
-            out.append(f"v = {curve(drive.curve_at)}({read(drive.source, drive.reads_param)})")
+            out += evaluate(drive.curve_at, read(drive.source, drive.reads_param), "v")
         elif mode in ("inside", "values", "within"):
             out.append(f"v = float(requests[{i}])")
         elif mode == "segment":  # the sample's value, as ``start + f * (end - start)`` gives it

@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from rigbridge import data
 from rigbridge.errors import PostureError
 from rigbridge.formats import load_body
+from rigbridge.generated import compile_function
 from rigbridge.model import (
     Body,
     Constant,
@@ -91,6 +92,22 @@ def test_at_equals_call_for_every_curve_kind(curve, inputs):
     scalar = [curve.at(x) for x in xs]
     assert all(type(y) is float for y in scalar)
     assert_same(scalar, vector, rtol=1e-12)
+
+
+@settings(max_examples=300)
+@given(curves, st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), max_size=20))
+def test_a_curves_written_out_lines_are_its_at(curve, inputs):
+    """Generated code evaluates a curve through ``at_source`` where the curve writes one: the
+    same floats as ``at``, bit for bit (NaN for NaN)."""
+    names: dict[str, object] = {}
+    lines = curve.at_source("x", "y", names, "c")
+    if lines is None:
+        return  # generated code calls ``at``
+    at = compile_function("def at(x):\n" + "".join(f"    {line}\n" for line in lines) + "    return y\n",
+                          "at", names, "a curve's lines")
+    for x in probes(curve) + inputs:
+        mine, theirs = at(x), curve.at(x)
+        assert mine == theirs or (mine != mine and theirs != theirs), (x, mine, theirs)
 
 
 def test_at_covers_every_curve_class_of_the_model():
