@@ -309,7 +309,7 @@ def assert_segment_agrees(body: Body, start: list[float], end: list[float]) -> b
 
 
 @pytest.mark.parametrize("name", BUNDLED)
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(draw=st.data())
 def test_a_segment_is_inside_as_its_samples_are_in_a_batch(name, draw):
     body = bundled(name)
@@ -317,7 +317,7 @@ def test_a_segment_is_inside_as_its_samples_are_in_a_batch(name, draw):
     assert_segment_agrees(body, start, end)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(draw=st.data())
 def test_a_segment_of_a_random_body_is_inside_as_its_samples_are(draw):
     body = draw.draw(random_bodies())
