@@ -5,7 +5,9 @@ numbers numpy's fixed cost per call is most of ``Body.resolve``'s time, so a pla
 body once into tuples of floats and scalar curve evaluators (``Curve.at``) and then runs the
 same steps as ``Body.resolve``, Dof by Dof in the same dependency order, with the same IEEE
 operations in the same order: the two agree to the last bit, NaN where the batch gives NaN. The
-steps run as one generated function of straight-line code (rigbridge.model.plan_source).
+steps run as generated functions of straight-line code (rigbridge.model.plan_source): the whole
+resolution, and the guard's and the rig's narrower questions (``values``, ``inside``,
+``within``, ``segment``), each resolving only what it reads.
 """
 
 from __future__ import annotations
