@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from rigbridge import data
+from rigbridge.cli.bodyopt import add_body
 from rigbridge.errors import FileFormatError, PostureError
 from rigbridge.formats import load_body, load_motion
 from rigbridge.model import Body
@@ -43,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "and the path the guard clamps it to. Needs matplotlib (pip install 'rigbridge[plot]').",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("body", help="body XML file, or a bundled name (" + ", ".join(data.BODIES) + ")")
+    add_body(p)
     p.add_argument("dof_x", metavar="DOF_X", help="the Dof along the horizontal axis (JOINT.DOF)")
     p.add_argument("dof_y", metavar="DOF_Y", help="the Dof along the vertical axis (JOINT.DOF)")
     p.add_argument("--png", metavar="FILE", required=True, help="the picture to write (PNG)")

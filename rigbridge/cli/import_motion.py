@@ -8,6 +8,7 @@ import os
 from pathlib import Path
 
 from rigbridge import data
+from rigbridge.cli.bodyopt import add_body
 from rigbridge.cli.motionopt import add_storage_options, check_lines, import_storage, is_storage, mapping_lines
 from rigbridge.errors import RigbridgeError
 from rigbridge.formats import load_body, save_motion
@@ -45,7 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("file", help="the OpenSim storage file (.mot, .sto)")
-    p.add_argument("--body", required=True, help="body XML file, or a bundled name (" + ", ".join(data.BODIES) + ")")
+    add_body(p, "--body", required=True)
     p.add_argument("-o", "--output", required=True, metavar="MOTION.xml", help="the motion file to write")
     p.add_argument("--rate", type=float, default=DEFAULT_RATE_HZ, metavar="HZ",
                    help=f"the control rate the speed check assumes, as play's (default {DEFAULT_RATE_HZ:g})")

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from rigbridge import data
+from rigbridge.cli.bodyopt import add_body
 from rigbridge.cli.motionopt import add_storage_options, check_lines, is_storage, load_any_motion
 from rigbridge.cli.progress import Progress
 from rigbridge.cli.rigopt import add_rig_options, is_remote, open_rig, positive_float
@@ -52,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "and print timing, the guard's interventions and the tracking error.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("body", help="body XML file, or a bundled name (" + ", ".join(data.BODIES) + ")")
+    add_body(p)
     p.add_argument("motion", help="motion XML file, a bundled name (" + ", ".join(data.MOTIONS) + "), or an OpenSim "
                    "recording (.mot, .sto)")
     add_rig_options(p)

@@ -11,6 +11,7 @@ import sys
 import numpy as np
 
 from rigbridge import data
+from rigbridge.cli.bodyopt import add_body
 from rigbridge.cli.rigopt import add_rig_options, is_remote, open_rig
 from rigbridge.errors import PostureError, RigFault
 from rigbridge.formats import load_body
@@ -43,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("body", help="body XML file, or a bundled name (" + ", ".join(data.BODIES) + ")")
+    add_body(p)
     p.add_argument(
         "assignments", nargs="*", metavar="JOINT.DOF=VALUE|JOINT.DOF=pPARAM",
         help="a value in degrees or millimetres, or p and a normalized parameter in 0..1",

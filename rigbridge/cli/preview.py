@@ -9,6 +9,7 @@ import numpy as np
 
 from rigbridge import data
 from rigbridge.charts.live import parse_pair
+from rigbridge.cli.bodyopt import add_body
 from rigbridge.cli.motionopt import add_storage_options, load_any_motion
 from rigbridge.cli.pose import apply, posture_problems
 from rigbridge.cli.progress import Progress
@@ -61,7 +62,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "optional overlays: its frames, sliding curves and limit arcs.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("body", help="body XML file, or a bundled name (" + ", ".join(data.BODIES) + ")")
+    add_body(p)
     p.add_argument("--pose", action="append", default=[], metavar="DOF=VALUE",
                    help="a Dof's value (degrees or mm) or pPARAM; repeat for several")
     p.add_argument("--png", metavar="FILE", help="write one image of the posture")

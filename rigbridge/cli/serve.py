@@ -10,6 +10,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 from rigbridge import data
+from rigbridge.cli.bodyopt import add_body
 from rigbridge.cli.rigopt import add_rig_options, add_zenoh_options, open_rig, positive_float
 from rigbridge.formats import load_body
 from rigbridge.net.session import DEFAULT_ENDPOINT
@@ -36,7 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Hold a rig and serve it on the network: remote clients play motions and "
                        "watch the measured posture; every command goes through this host's guard.",
                        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("body", help="body XML file, or a bundled name (" + ", ".join(data.BODIES) + ")")
+    add_body(p)
     add_rig_options(p, zenoh=False)
     p.add_argument("--name", required=True, metavar="LAB/RIG", help="the rig's name on the network, e.g. lab/knee")
     add_zenoh_options(p, listen=True)

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from rigbridge.calibration.nominal import DEFAULT_MODEL
+from rigbridge.cli.bodyopt import add_body
 
 EPILOG = """\
 examples:
@@ -94,7 +95,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "servos at once.",
         epilog=MAKE_RIG_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    m.add_argument("body", help="body XML file, or a bundled name")
+    add_body(m)
     m.add_argument("-o", "--output", metavar="PREFIX", default=None,
                    help="write PREFIX.rig.toml and PREFIX.cal.xml (default: the body file's path without .xml; "
                    "for a bundled body, its name in this folder)")

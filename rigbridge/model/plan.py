@@ -91,7 +91,7 @@ class OnePosture:
         return all(lo <= hi for lo, hi in zip(self.lower, self.upper))
 
     def all_within(self) -> bool:
-        return all(lo <= v <= hi for v, lo, hi in zip(self.values, self.lower, self.upper))
+        return self.inside
 
     def __repr__(self) -> str:
         return (f"OnePosture(values={self.values}, params={self.params}, "
