@@ -370,23 +370,24 @@ class VirtualBus:
 
     def _group_read2(self, code: int, params: bytes, by_id: dict[int, VirtualServo],
                      baud_bps: int | None) -> list[Reply]:
-        requests: list[tuple[int, int, int]] = []  # (id, address, length)
+        answers: list[tuple[VirtualServo, Fault, bytes]] = []
         if code in (Ins2.SYNC_READ, Ins2.FAST_SYNC_READ):
             if len(params) < 5:
                 return []
             address, length = p2.u16(params, 0), p2.u16(params, 2)
-            requests = [(i, address, length) for i in params[4:]]
+            for servo_id in params[4:]:
+                servo = by_id.get(servo_id)
+                if servo is not None:  # a missing servo: its slot stays silent
+                    servo.heard()
+                    answers.append((servo, *_read_answer(servo.read(address, length))))
         else:
             if len(params) % 5:
                 return []
-            requests = [(params[k], p2.u16(params, k + 1), p2.u16(params, k + 3)) for k in range(0, len(params), 5)]
-        answers: list[tuple[VirtualServo, Fault, bytes]] = []
-        for servo_id, address, length in requests:
-            servo = by_id.get(servo_id)
-            if servo is None:
-                continue  # a missing servo: its slot stays silent
-            servo.heard()
-            answers.append((servo, *_read_answer(servo.read(address, length))))
+            for k in range(0, len(params), 5):
+                servo = by_id.get(params[k])
+                if servo is not None:
+                    servo.heard()
+                    answers.append((servo, *_read_answer(servo.read(p2.u16(params, k + 1), p2.u16(params, k + 3)))))
         if code in (Ins2.FAST_SYNC_READ, Ins2.FAST_BULK_READ):
             if not answers:
                 return []

@@ -70,20 +70,20 @@ def plan_velocity_based(t0_s: float, start: float, goal: float, v_max: float, ac
     """Velocity-based profile: top speed v_max (ticks/s; inf = step), acceleration accel
     (ticks/s^2; inf = rectangular). ``kind`` overrides the type reported in Moving Status."""
     # ``kind`` may be ProfileType.STEP, which is 0: test it against None, not for truth.
-    def shape(default: ProfileType) -> ProfileType:
-        return default if kind is None else kind
-
     distance = abs(goal - start)
     if distance == 0 or math.isinf(v_max):
-        return Move(t0_s, start, goal, math.inf, 0.0, 0.0, shape(ProfileType.STEP))
+        return Move(t0_s, start, goal, math.inf, 0.0, 0.0, ProfileType.STEP if kind is None else kind)
     if math.isinf(accel):
-        return Move(t0_s, start, goal, v_max, 0.0, distance / v_max, shape(ProfileType.RECTANGULAR))
+        return Move(t0_s, start, goal, v_max, 0.0, distance / v_max,
+                    ProfileType.RECTANGULAR if kind is None else kind)
     t_accel = v_max / accel
     if accel * t_accel * t_accel >= distance:  # never reaches v_max
         t_accel = math.sqrt(distance / accel)
-        return Move(t0_s, start, goal, accel * t_accel, t_accel, 2 * t_accel, shape(ProfileType.TRIANGULAR))
+        return Move(t0_s, start, goal, accel * t_accel, t_accel, 2 * t_accel,
+                    ProfileType.TRIANGULAR if kind is None else kind)
     cruise = (distance - accel * t_accel * t_accel) / v_max
-    return Move(t0_s, start, goal, v_max, t_accel, 2 * t_accel + cruise, shape(ProfileType.TRAPEZOIDAL))
+    return Move(t0_s, start, goal, v_max, t_accel, 2 * t_accel + cruise,
+                ProfileType.TRAPEZOIDAL if kind is None else kind)
 
 
 def plan_time_based(t0_s: float, start: float, goal: float, t_total_s: float, t_accel_s: float,

@@ -311,8 +311,30 @@ def fast_status_segments(entries: Sequence[tuple[int, int, bytes]]) -> list[byte
 
 
 def encode_fast_status(entries: Sequence[tuple[int, int, bytes]]) -> bytes:
-    """The single status packet (ID 0xFE) that answers Fast Sync Read / Fast Bulk Read."""
-    return b"".join(fast_status_segments(entries))
+    """The single status packet (ID 0xFE) that answers Fast Sync Read / Fast Bulk Read:
+    ``b"".join(fast_status_segments(entries))``, built in one pass (a rig asks for it every
+    cycle). Each CRC runs on over the last: its two bytes go into the pair table at once."""
+    if not entries:
+        raise ValueError("a Fast Read answer needs at least one servo")
+    blocks, length = [], 1  # 0x55, then ERR ID data CRC each
+    for error, servo_id, data in entries:
+        if not 0 <= servo_id <= MAX_ID:
+            raise ValueError(f"invalid servo ID {servo_id}")
+        if not 0 <= error <= 0xFF:
+            raise ValueError(f"invalid error byte {error}")
+        block = bytes((error, servo_id)) + data
+        blocks.append(block)
+        length += len(block) + 2
+    if length > 0xFFFF:
+        raise ValueError(f"packet too long: Length {length} > 65535")
+    head = HEADER + bytes((BROADCAST_ID, length & 0xFF, length >> 8, Instruction.STATUS))
+    crc, pairs, out = crc16(head), _CRC_PAIRS, [head]
+    for block in blocks:
+        crc = crc16(block, crc)
+        low, high = crc & 0xFF, crc >> 8
+        out += (block, bytes((low, high)))
+        crc = pairs[crc ^ (low << 8 | high)]  # the CRC's own two bytes, low first on the wire
+    return b"".join(out)
 
 
 def parse_fast_status(status: Status, lengths: Sequence[int]) -> list[tuple[int, int, bytes]]:

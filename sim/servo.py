@@ -33,6 +33,18 @@ THERMAL_TAU_S, FULL_LOAD_RISE_C, AMBIENT_C = 300.0, 70.0, 25.0
 # Moving Status bit 0 is set when "the positional deviation is smaller than a predefined value";
 # the e-Manual gives no number: 2 ticks is the sim's own choice.
 IN_POSITION_TICKS = 2
+# What a write of an item means beyond storing it (``VirtualServo._effects``), as bit flags.
+EEPROM_ITEM, TORQUE_ITEM, MODE_ITEM, GOAL_ITEM, GOAL_POSITION_ITEM, WATCHDOG_ITEM = 1, 2, 4, 8, 16, 32
+
+
+def _effect_of(item: ControlItem) -> int:
+    return ((EEPROM_ITEM if item.eeprom else 0) | (TORQUE_ITEM if item.name == "Torque Enable" else 0)
+            | (MODE_ITEM if item.name in ("Operating Mode", "Control Mode") else 0)
+            | (GOAL_ITEM if item.name.startswith("Goal") else 0)
+            | (GOAL_POSITION_ITEM if item.name == "Goal Position" else 0)
+            | (WATCHDOG_ITEM if item.name == "Bus Watchdog" else 0))
+
+
 # State is brought up to date at most this often on a real clock: well below a tick of motion
 # at full speed, and it spares a sync cycle's repeated reads a recomputation each.
 MIN_STEP_S = 1e-4
@@ -83,7 +95,6 @@ class VirtualServo:
         self._mode_now: str | None = None  # cached operating mode, None = recompute
         self._speed_limit_now: float | None = None  # cached, like the mode
         self._homing = self.table.item("Homing Offset") if self.table.has("Homing Offset") else None
-        self._torque_item = self.table.item("Torque Enable")
         self._hw_item = self.table.item("Hardware Error Status") if self.table.has("Hardware Error Status") else None
         self._velocity_item = next((self.table.item(n) for n in ("Present Velocity", "Present Speed")
                                     if self.table.has(n)), None)
@@ -99,6 +110,14 @@ class VirtualServo:
         self._indirect_starts = frozenset(item.address for item in profile.items
                                           if item.name.startswith("Indirect Data"))
         self._publish_plans: dict[tuple[int, int | None], tuple] = {}  # (address, length) -> publishers
+        # item address -> what writing it means (EEPROM_ITEM ...): one lookup per item written
+        self._effects = {item.address: _effect_of(item) for item in profile.items}
+        # (address, length) of a write that is exactly one writable item stored as a plain integer
+        # (Goal Position, Torque Enable, ...) -> (item, signed): split without the general layout.
+        self._whole_items = {(item.address, item.size): (item, item.encoding == "twos_complement")
+                             for item in profile.items
+                             if item.writable and item.encoding in ("unsigned", "twos_complement")
+                             and item.address not in self._indirect_starts}
         self._rebase_turns()
         self._publish()
 
@@ -172,6 +191,15 @@ class VirtualServo:
         instruction, and Protocol 1.0's Range Error is read the same way.
         """
         self.update()
+        whole = self._whole_items.get((address, len(data)))
+        if whole is not None:  # one item (a goal): what split_write would give, without its loop
+            w = ItemWrite(whole[0], int.from_bytes(data, "little", signed=whole[1]))
+            fault = self._check(w)
+            if fault is not Fault.NONE:
+                return fault
+            self._apply(w)
+            self._dirty = True
+            return Fault.NONE
         writes = self._checked_writes(address, data)
         if isinstance(writes, Fault):
             return writes
@@ -290,35 +318,36 @@ class VirtualServo:
 
     def _check(self, w: ItemWrite) -> Fault:
         item = w.item
-        if item.eeprom:
+        effect = self._effects[item.address]
+        if effect & EEPROM_ITEM:
             if self.torque_on and self.profile.protocol == 2:
                 return Fault.ACCESS  # e-Manual: EEPROM is locked while Torque Enable is 1
             if "Lock" in self._has and self._v["Lock"]:
                 return Fault.ACCESS  # AX-12A Lock(47): EEPROM locked until power is cycled
-        if item is self._torque_item and w.value and self._shut_down:
+        if effect & TORQUE_ITEM and w.value and self._shut_down:
             return Fault.ACCESS  # e-Manual, Shutdown: only a REBOOT turns torque on again
-        if item.name in ("Operating Mode", "Control Mode") and w.value not in self.profile.operating_modes:
+        if effect & MODE_ITEM and w.value not in self.profile.operating_modes:
             return Fault.DATA_RANGE  # inside the item's range but not a mode this model has
-        if item.name.startswith("Goal") and self._watchdog_tripped():
+        if effect & GOAL_ITEM and self._watchdog_tripped():
             return Fault.DATA_RANGE  # e-Manual, Bus Watchdog: Goal items refuse writes until cleared
         return self.table.range_fault(w, self._mode())
 
     def _apply(self, w: ItemWrite) -> None:
-        name = w.item.name
-        was_mode = self._mode()
+        effect = self._effects[w.item.address]
+        was_mode = self._mode() if effect & MODE_ITEM else None
         self.table.put(w.item, w.value)
-        if w.item.eeprom:
+        if effect & EEPROM_ITEM:
             self._mode_now = self._speed_limit_now = None
-        if name == "Torque Enable":
+        if effect & TORQUE_ITEM:
             self._hold = self._servo_position() if w.value else None
             self._move = None
             if w.value and self._mode() == "position":
                 self._rebase_turns()
-        elif name == "Goal Position" and self._mode() in POSITION_MODES:
+        elif effect & GOAL_POSITION_ITEM and self._mode() in POSITION_MODES:
             self._plan(w.value)
-        elif name in ("Operating Mode", "Control Mode") and self._mode() != was_mode:
+        elif effect & MODE_ITEM and self._mode() != was_mode:
             self._rebase_turns()
-        elif name == "Bus Watchdog":
+        elif effect & WATCHDOG_ITEM:
             self._last_heard_s = self.clock.now_s()
 
     def _indirect_writes(self, targets: list[int], data: bytes) -> list[ItemWrite] | Fault:
@@ -510,11 +539,15 @@ class VirtualServo:
 
     def _pressing(self, servo_goal: float) -> bool:
         """Held at a stop with the goal beyond it: the position loop drives into the stop."""
+        low, high, theta = self.stops.low, self.stops.high, self.theta
+        at_low, at_high = theta <= low + 0.5, theta >= high - 0.5
+        if not (at_low or at_high):
+            return False  # away from both stops (nearly always): where the goal is does not matter
         wanted = self._to_theta(servo_goal)
-        if self.theta <= self.stops.low + 0.5 and wanted < self.stops.low - 0.5:
-            self._push = wanted - self.stops.low
-        elif self.theta >= self.stops.high - 0.5 and wanted > self.stops.high + 0.5:
-            self._push = wanted - self.stops.high
+        if at_low and wanted < low - 0.5:
+            self._push = wanted - low
+        elif at_high and wanted > high + 0.5:
+            self._push = wanted - high
         else:
             return False
         return True

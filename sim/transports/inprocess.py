@@ -8,6 +8,7 @@ their delay has passed, so with wire timing a client sees the bytes arrive as on
 from __future__ import annotations
 
 import itertools
+import math
 import threading
 import time
 from typing import TYPE_CHECKING
@@ -59,7 +60,10 @@ class Serial(serial.SerialBase):
         if bus is None:
             raise serial.SerialException(f"no virtual bus is published as {url!r}")
         self._bus = bus
-        self._pending: list[tuple[float, bytes]] = []  # (monotonic time readable, bytes)
+        # Replies on their way: (monotonic time their first byte is readable, seconds a byte, bytes),
+        # byte k readable k byte-times after the first. One entry a reply, not one a byte: a
+        # client polls many times a reply. Entries never overlap in time (see _queue).
+        self._pending: list[tuple[float, float, bytes]] = []
         self._buffer = bytearray()
         self._guard = threading.Lock()
         self._line_free_s = 0.0  # monotonic time when the last bytes on the wire are through
@@ -75,9 +79,33 @@ class Serial(serial.SerialBase):
         pass  # nothing to set on a virtual wire; the baud rate is read at each write
 
     def _release(self) -> None:
+        """Move the bytes whose wire time has passed into the buffer, in the order they arrive."""
         now = time.monotonic()
-        while self._pending and self._pending[0][0] <= now:
-            self._buffer += self._pending.pop(0)[1]
+        pending = self._pending
+        while pending:
+            first_s, byte_s, data = pending[0]
+            if now < first_s:
+                return
+            due = len(data) if not byte_s else min(len(data), int((now - first_s) / byte_s) + 1)
+            self._buffer += data[:due]
+            if due < len(data):
+                pending[0] = (first_s + due * byte_s, byte_s, data[due:])
+                return
+            del pending[0]
+
+    def _queue(self, first_s: float, byte_s: float, data: bytes) -> None:
+        """Add a reply whose first byte is readable at ``first_s``. Replies that overlap in time
+        (a late reply, a fault's delay) are split into single bytes, so that the bytes arrive in
+        the order of their own times, as on a line where two talk at once."""
+        pending = self._pending
+        last_s = pending[-1][0] + (len(pending[-1][2]) - 1) * pending[-1][1] if pending else -math.inf
+        if first_s >= last_s:
+            pending.append((first_s, byte_s, data))
+            return
+        singles = [(at + k * step, 0.0, chunk[k:k + 1]) for at, step, chunk in pending for k in range(len(chunk))]
+        singles += [(first_s + k * byte_s, 0.0, data[k:k + 1]) for k in range(len(data))]
+        singles.sort(key=lambda entry: entry[0])
+        pending[:] = singles
 
     @property
     def in_waiting(self) -> int:
@@ -110,13 +138,8 @@ class Serial(serial.SerialBase):
         self._line_free_s = sent
         replies = self._bus.handle(payload, baud_bps)
         with self._guard:
-            for reply in replies:
-                start = sent + reply.delay_s
-                if byte_s:  # each byte is readable once its own wire time has passed
-                    self._pending += [(start + (k + 1) * byte_s, reply.data[k:k + 1]) for k in range(len(reply.data))]
-                else:
-                    self._pending.append((start, reply.data))
-            self._pending.sort(key=lambda p: p[0])
+            for reply in replies:  # each byte is readable once its own wire time has passed
+                self._queue(sent + reply.delay_s + byte_s, byte_s, reply.data)
         return len(payload)
 
     def reset_input_buffer(self) -> None:

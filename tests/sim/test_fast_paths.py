@@ -50,6 +50,27 @@ def test_crc_of_nothing_is_the_running_value():
     assert crc16(b"", 0x1234) == 0x1234
 
 
+# ---- the Fast Read answer in one pass ----------------------------------------------------
+
+
+FAST_ENTRIES = st.lists(st.tuples(st.integers(0, 0xFF), st.integers(0, p2.MAX_ID), PATTERNED), min_size=1, max_size=8)
+
+
+@settings(max_examples=300)
+@given(FAST_ENTRIES)
+def test_fast_status_in_one_pass_is_its_segments_joined(entries):
+    assert p2.encode_fast_status(entries) == b"".join(p2.fast_status_segments(entries))
+
+
+@pytest.mark.parametrize("entries", [[], [(0, 253, b"")], [(256, 1, b"")], [(-1, 1, b"")]])
+def test_fast_status_in_one_pass_refuses_what_the_segments_refuse(entries):
+    with pytest.raises(ValueError) as segments:
+        p2.fast_status_segments(entries)
+    with pytest.raises(ValueError) as one_pass:
+        p2.encode_fast_status(entries)
+    assert str(one_pass.value) == str(segments.value)
+
+
 # ---- stuffing ----------------------------------------------------------------------------
 
 
@@ -227,3 +248,99 @@ def test_a_corrupt_reply_still_comes_from_the_fast_status():
     (bad,) = bus.handle(sync_read([1]), 1_000_000)
     (good,) = bus.handle(sync_read([1]), 1_000_000)
     assert bad.data[:-1] == good.data[:-1] and bad.data[-1] == good.data[-1] ^ 0xFF
+
+
+# ---- the in-process port's replies on their way ---------------------------------------------
+
+
+class _Monotonic:
+    """Stands in for the ``time`` module in the in-process transport: a clock the test moves."""
+
+    def __init__(self) -> None:
+        self.now_s = 0.0
+
+    def monotonic(self) -> float:
+        return self.now_s
+
+
+REPLIES = st.lists(st.tuples(st.floats(0.0, 2e-3), st.sampled_from([0.0, 2.5e-6, 1e-5, 1.74e-4]),
+                             st.binary(min_size=1, max_size=20)), min_size=1, max_size=5)
+
+
+@settings(max_examples=200)
+@given(REPLIES, st.lists(st.floats(0.0, 6e-3), min_size=1, max_size=12))
+def test_replies_become_readable_byte_by_byte_at_their_own_wire_times(replies, polls):
+    """Whatever the replies' starts, byte times and overlaps, each poll of the port gives exactly
+    the bytes whose time has passed, earliest first: the rule the port used to keep one entry
+    per byte for."""
+    import serial
+
+    from rigbridge.sim.transports import inprocess
+
+    clock = _Monotonic()
+    url = inprocess.publish(VirtualBus())
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(inprocess, "time", clock)
+        port = serial.serial_for_url(url, timeout=0)
+        schedule: list[tuple[float, int]] = []  # (time readable, byte), the long way
+        for start_s, byte_s, data in replies:
+            port._queue(start_s + byte_s, byte_s, data)
+            schedule += [(start_s + (k + 1) * byte_s, b) for k, b in enumerate(data)]
+        schedule.sort(key=lambda entry: entry[0])
+        received = b""
+        for poll_s in sorted(polls):
+            clock.now_s = poll_s
+            received += port.read(1000)
+            # Floating-point byte times a few ulps either side of the poll are not the rule's business.
+            due = [b for t, b in schedule if t <= poll_s - 1e-12]
+            maybe = [b for t, b in schedule if t <= poll_s + 1e-12]
+            assert bytes(due) == received[:len(due)] and len(due) <= len(received) <= len(maybe)
+            assert received == bytes(maybe[:len(received)])
+        clock.now_s = 1.0
+        assert received + port.read(1000) == bytes(b for _, b in schedule)
+    inprocess.unpublish(url)
+
+
+# ---- a write of one whole item -------------------------------------------------------------
+
+MODELS = ("XL430-W250-T", "XM430-W350", "XC330-M288-T", "XL330-M288-T", "MX-28(2.0)", "AX-12A", "XL-320")
+
+
+@st.composite
+def one_item_writes(draw):
+    """A model and writes to it: mostly one whole item with random bytes (some out of range),
+    some at random addresses and lengths, each after a random pause."""
+    profile = load_profile(draw(st.sampled_from(MODELS)))
+    items = [item for item in profile.items if item.writable]
+    signed = [item for item in items if item.signed] or items  # where the two's complement matters
+    writes = []
+    for _ in range(draw(st.integers(1, 10))):
+        if draw(st.integers(0, 4)):
+            item = draw(st.sampled_from(signed) | st.sampled_from(items))
+            address, length = item.address, item.size
+        else:
+            address, length = draw(st.integers(0, profile.table_size)), draw(st.integers(1, 4))
+        if draw(st.booleans()):  # a number near the items' ranges, negative ones too
+            value = draw(st.integers(-300, 300) | st.integers(-3000, 5000)) & ((1 << 8 * length) - 1)
+            data = value.to_bytes(length, "little")
+        else:
+            data = draw(st.binary(min_size=length, max_size=length))
+        writes.append((draw(st.floats(0.0, 0.05)), address, data))
+    return profile, draw(st.booleans()), writes
+
+
+@settings(max_examples=150, deadline=None)
+@given(one_item_writes())
+def test_a_write_of_one_whole_item_does_what_the_general_write_does(case):
+    profile, torque_on, writes = case
+    clock = ManualClock()
+    lane, general = (VirtualServo(profile, 1, clock) for _ in range(2))
+    general._whole_items = {}  # every write through split_write and _checked_writes
+    for servo in (lane, general):
+        if torque_on:
+            servo.write(servo.table.item("Torque Enable").address, b"\x01")
+    for pause_s, address, data in writes:
+        clock.advance(pause_s)
+        assert lane.write(address, data) == general.write(address, data)
+        assert lane.table.data == general.table.data
+        assert (lane.move, lane.theta, lane._hold) == (general.move, general.theta, general._hold)
