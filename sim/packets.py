@@ -50,6 +50,9 @@ class DecodeFault:
     instruction: int | None = None
 
 
+REMEMBERED_CHUNKS = 8  # a rig's cycle has a read request or two that repeat
+
+
 class StreamDecoder:
     """Feeding and flushing of a decoder that finds packets in a byte stream.
 
@@ -67,6 +70,12 @@ class StreamDecoder:
         self.status = status
         self.max_length = max_length
         self._buf = bytearray()
+        # Recent chunks that were exactly whole packets, and what they decoded to, the most recently
+        # used last: a rig sends the same read request every cycle, between Sync Writes that differ.
+        # (Decoding depends on the bytes alone when nothing was buffered before and nothing is
+        # left after; the packets are frozen, so they are shared.)
+        self._whole: dict[bytes, tuple[Packet | Status | DecodeFault, ...]] = {}
+        self._whole_for = (status, max_length)  # what those chunks were decoded with
 
     @property
     def pending(self) -> int:
@@ -74,8 +83,20 @@ class StreamDecoder:
         return len(self._buf)
 
     def feed(self, data: bytes) -> list[Packet | Status | DecodeFault]:
+        fresh, whole = not self._buf, self._whole
+        if self._whole_for != (self.status, self.max_length):
+            whole.clear()
+            self._whole_for = (self.status, self.max_length)
+        if fresh and isinstance(data, bytes) and data in whole:  # (a bytearray is not a key)
+            out = whole[data] = whole.pop(data)  # now the most recently used
+            return list(out)
         self._buf += data
-        return self._scan(final=False)
+        found = self._scan(final=False)
+        if fresh and not self._buf:
+            if len(whole) >= REMEMBERED_CHUNKS:
+                del whole[next(iter(whole))]  # the least recently used
+            whole[bytes(data)] = tuple(found)
+        return found
 
     def timeout(self) -> list[Packet | Status | DecodeFault]:
         """The line went quiet (longer than the 1.5 ms byte-to-byte time): an incomplete

@@ -267,6 +267,22 @@ REPLIES = st.lists(st.tuples(st.floats(0.0, 2e-3), st.sampled_from([0.0, 2.5e-6,
                              st.binary(min_size=1, max_size=20)), min_size=1, max_size=5)
 
 
+def _in_time_order(received: bytes, schedule: list[tuple[float, int]]) -> bool:
+    """Is ``received`` the start of ``schedule``'s bytes in time order? Bytes due within 1e-12 s
+    of each other (two servos talking at once) may come in either order: their times are sums
+    of the same terms in another order, a few ulps apart."""
+    at = 0
+    while at < len(received):
+        ties = [schedule[at][1]]
+        while at + len(ties) < len(schedule) and schedule[at + len(ties)][0] - schedule[at][0] <= 1e-12:
+            ties.append(schedule[at + len(ties)][1])
+        got = list(received[at:at + len(ties)])
+        if any(got.count(b) > ties.count(b) for b in got):
+            return False
+        at += len(ties)
+    return True
+
+
 @settings(max_examples=200)
 @given(REPLIES, st.lists(st.floats(0.0, 6e-3), min_size=1, max_size=12))
 def test_replies_become_readable_byte_by_byte_at_their_own_wire_times(replies, polls):
@@ -292,12 +308,13 @@ def test_replies_become_readable_byte_by_byte_at_their_own_wire_times(replies, p
             clock.now_s = poll_s
             received += port.read(1000)
             # Floating-point byte times a few ulps either side of the poll are not the rule's business.
-            due = [b for t, b in schedule if t <= poll_s - 1e-12]
-            maybe = [b for t, b in schedule if t <= poll_s + 1e-12]
-            assert bytes(due) == received[:len(due)] and len(due) <= len(received) <= len(maybe)
-            assert received == bytes(maybe[:len(received)])
+            due = sum(t <= poll_s - 1e-12 for t, _ in schedule)
+            maybe = sum(t <= poll_s + 1e-12 for t, _ in schedule)
+            assert due <= len(received) <= maybe
+            assert _in_time_order(received, schedule)
         clock.now_s = 1.0
-        assert received + port.read(1000) == bytes(b for _, b in schedule)
+        received += port.read(1000)
+        assert len(received) == len(schedule) and _in_time_order(received, schedule)
     inprocess.unpublish(url)
 
 
@@ -344,3 +361,37 @@ def test_a_write_of_one_whole_item_does_what_the_general_write_does(case):
         assert lane.write(address, data) == general.write(address, data)
         assert lane.table.data == general.table.data
         assert (lane.move, lane.theta, lane._hold) == (general.move, general.theta, general._hold)
+
+
+# ---- a chunk decoded before, decoded again ----------------------------------------------------
+
+
+def _sample_packets() -> list[bytes]:
+    sync_write = p2.encode_instruction(BROADCAST_ID, Instruction.SYNC_WRITE, H("74 00 04 00 01 00 08 00 00"))
+    fast_read = p2.encode_instruction(BROADCAST_ID, Instruction.FAST_SYNC_READ, H("84 00 04 00 01 02 03"))
+    bad_crc = fast_read[:-1] + bytes([fast_read[-1] ^ 0xFF])
+    return [sync_write, fast_read, bad_crc, encode_status(1, 0, H("00 08")), H("FF FF FD"), H("00 11"), b""]
+
+
+@settings(max_examples=300)
+@given(st.sampled_from(["p1", "p2"]),
+       st.lists(st.lists(st.sampled_from(range(7)), min_size=1, max_size=3), min_size=1, max_size=12),
+       st.booleans())
+def test_a_chunk_decoded_before_decodes_as_the_long_way(protocol, chunks, status):
+    """The decoder answers a repeated whole chunk (a rig's read request) from what it decoded
+    last time: the same packets, faults and leftovers as decoding it again, whatever came before."""
+    from rigbridge.sim import protocol1 as p1
+
+    samples = _sample_packets() if protocol == "p2" else [
+        p1.encode_instruction(1, p1.Instruction.READ, H("24 02")), p1.encode_instruction(0xFE, p1.Instruction.PING),
+        H("FF FF 01 04 02 24 02 D3"), p1.encode_status(1, 0, H("00 02")), H("FF FF"), H("01"), b""]
+    decoder_type = p2.Decoder if protocol == "p2" else p1.Decoder
+    remembering, long_way = decoder_type(status=status), decoder_type(status=status)
+    for number, parts in enumerate(chunks):
+        chunk = b"".join(samples[k] for k in parts)
+        if number % 3 == 2:
+            chunk = bytearray(chunk)  # what a transport may hand over too
+        long_way._whole.clear()  # decodes every chunk from its bytes
+        assert remembering.feed(chunk) == long_way.feed(chunk)
+        assert remembering.pending == long_way.pending
+    assert remembering.timeout() == long_way.timeout()
