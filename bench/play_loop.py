@@ -18,8 +18,9 @@ and the motions are generated at run time into a temporary directory.
 - sweep: the knee (3 servos) and a generated chain of 12 XL430-W250-T at 1 Mbps and at 4 Mbps
   (Baud Rate code 6; the XL430's 4.5 Mbps, code 7, is beyond what dynamixel-sdk's PortHandler
   sets), and the knee at 57600 baud (the factory rate), at rising rates, each a motion of
-  ``--seconds``, then ``--refine`` halvings of the gap between the highest rate held and the
-  next one tried; a rate "holds" when the median of ``--tries`` runs at it (up to 3; two clean
+  ``--seconds`` (the rates given, and at 1 and 4 Mbps the rate the target asks: its share of the
+  wire-time limit, rounded up), then ``--refine`` halvings of the gap between the highest rate
+  held and the next one tried; a rate "holds" when the median of ``--tries`` runs at it (up to 3; two clean
   or two not decide) has no overrun and no missed tick. Next to it, the wire-time
   limit of one cycle (Sync Write of Goal Position + the read the rig sends, Fast Sync Read where
   the servos have it, of Present Position; Protocol 2.0 packet sizes, 10 bits a byte, Return
@@ -314,13 +315,21 @@ def play(rig: Rig, name: str, motion: Motion, rate_hz: float, *, stages: bool = 
                {label: sum(values) / ticks for label, values in timings.items()})
 
 
+def target_rate(run: Run) -> float | None:
+    """The rate a target asks of this run's rig and baud (its share of the wire-time limit,
+    rounded up to a whole hertz), if there is a target at this baud."""
+    share = LIMIT_SHARES.get(run.baud)
+    return None if share is None else float(math.ceil(share / run.wire_s - 1e-9))
+
+
 def sweep(rig: Rig, name: str, motion: Motion, rates, refine: int = 0, tries: int = 3, on_run=None) -> list[Run]:
     """Rising rates until a tick costs a whole period on average (every higher rate fails too),
     or two rates in a row fail; then ``refine`` times the rate halfway between the highest held
-    and the next one tried above it. At each rate up to ``tries`` runs, until most of them are
-    clean (the rate holds) or most are not: the median run decides, so that one late wake-up
-    of the host neither fails a rate nor lets one through. Returns one run per rate, in the
-    order they ran."""
+    and the next one tried above it. The rate a target asks (``target_rate``) is one of the
+    rates, so that runs at that very rate decide the target, not the nearest rungs around it.
+    At each rate up to ``tries`` runs, until most of them are clean (the rate holds) or most
+    are not: the median run decides, so that one late wake-up of the host neither fails a rate
+    nor lets one through. Returns one run per rate, in the order they ran."""
     runs: list[Run] = []
 
     def run_at(rate: float) -> Run:
@@ -336,8 +345,13 @@ def sweep(rig: Rig, name: str, motion: Motion, rates, refine: int = 0, tries: in
             on_run(run)
         return run
 
-    for rate in rates:
+    ladder = sorted(rates)
+    while ladder:
+        rate = ladder.pop(0)
         run = run_at(rate)
+        wanted = target_rate(run)
+        if wanted is not None and wanted not in ladder and all(r.rate_hz != wanted for r in runs):
+            ladder = sorted([*ladder, wanted])  # the first run says which read the rig sends
         if np.mean(run.costs) >= 1.0 / rate or (len(runs) > 1 and not run.holds and not runs[-2].holds):
             break
     for _ in range(refine):
