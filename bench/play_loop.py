@@ -322,10 +322,18 @@ def target_rate(run: Run) -> float | None:
     return None if share is None else float(math.ceil(share / run.wire_s - 1e-9))
 
 
+def near_limit(run: Run) -> bool:
+    """A rate failed where its ticks take half the period or more: failures there say where the
+    limit is. Below that, a failure is the host's stalls (a sleep that woke late), and higher
+    rates may still hold."""
+    return not run.holds and np.mean(run.costs) >= 0.5 / run.rate_hz
+
+
 def sweep(rig: Rig, name: str, motion: Motion, rates, refine: int = 0, tries: int = 3, on_run=None) -> list[Run]:
     """Rising rates until a tick costs a whole period on average (every higher rate fails too),
-    or two rates in a row fail; then ``refine`` times the rate halfway between the highest held
-    and the next one tried above it. The rate a target asks (``target_rate``) is one of the
+    or two rates in a row fail with ticks of half the period or more (``near_limit``); then
+    ``refine`` times the rate halfway between the highest held and the next one tried above it.
+    The rate a target asks (``target_rate``) is one of the
     rates, so that runs at that very rate decide the target, not the nearest rungs around it.
     At each rate up to ``tries`` runs, until most of them are clean (the rate holds) or most
     are not: the median run decides, so that one late wake-up of the host neither fails a rate
@@ -352,7 +360,7 @@ def sweep(rig: Rig, name: str, motion: Motion, rates, refine: int = 0, tries: in
         wanted = target_rate(run)
         if wanted is not None and wanted not in ladder and all(r.rate_hz != wanted for r in runs):
             ladder = sorted([*ladder, wanted])  # the first run says which read the rig sends
-        if np.mean(run.costs) >= 1.0 / rate or (len(runs) > 1 and not run.holds and not runs[-2].holds):
+        if np.mean(run.costs) >= 1.0 / rate or (len(runs) > 1 and near_limit(run) and near_limit(runs[-2])):
             break
     for _ in range(refine):
         held = [r.rate_hz for r in runs if r.holds]
