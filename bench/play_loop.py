@@ -20,8 +20,8 @@ and the motions are generated at run time into a temporary directory.
   sets), and the knee at 57600 baud (the factory rate), at rising rates, each a motion of
   ``--seconds`` (the rates given, and at 1 and 4 Mbps the rate the target asks: its share of the
   wire-time limit, rounded up), then ``--refine`` halvings of the gap between the highest rate
-  held and the next one tried; a rate "holds" when the median of ``--tries`` runs at it (up to 3; two clean
-  or two not decide) has no overrun and no missed tick. Next to it, the wire-time
+  held and the next one tried; a rate "holds" when the median of ``--tries`` runs at it (up to
+  3; two clean or two not decide) has no overrun and no missed tick. Next to it, the wire-time
   limit of one cycle (Sync Write of Goal Position + the read the rig sends, Fast Sync Read where
   the servos have it, of Present Position; Protocol 2.0 packet sizes, 10 bits a byte, Return
   Delay Time 0) and the share of the period the wire takes. The sim charges every byte of the
@@ -333,11 +333,11 @@ def sweep(rig: Rig, name: str, motion: Motion, rates, refine: int = 0, tries: in
     """Rising rates until a tick costs a whole period on average (every higher rate fails too),
     or two rates in a row fail with ticks of half the period or more (``near_limit``); then
     ``refine`` times the rate halfway between the highest held and the next one tried above it.
-    The rate a target asks (``target_rate``) is one of the
-    rates, so that runs at that very rate decide the target, not the nearest rungs around it.
-    At each rate up to ``tries`` runs, until most of them are clean (the rate holds) or most
-    are not: the median run decides, so that one late wake-up of the host neither fails a rate
-    nor lets one through. Returns one run per rate, in the order they ran."""
+    The rate a target asks (``target_rate``) is one of the rates, so that runs at that very rate
+    decide the target, not the nearest rungs around it. At each rate up to ``tries`` runs, until
+    most of them are clean (the rate holds) or most are not: the median run decides, so that one
+    late wake-up of the host neither fails a rate nor lets one through. Returns one run per rate,
+    in the order they ran."""
     runs: list[Run] = []
 
     def run_at(rate: float) -> Run:

@@ -41,7 +41,9 @@ DEFAULT_RATE_HZ = 100.0
 STOP_POLICIES = ("hold", "torque_off")
 WATCHDOG_POLICIES = ("resume", "fault")
 SETTLE_TICKS = 0.5  # a posture is reached when every servo is this close to its goal
-STILL_TICKS = 5  # ... or when no servo has moved for this many control ticks
+# ... or blocked when no servo has moved, and the command not changed, for this many control ticks
+# and at least STILL_S (5 ticks at 200 Hz; at kHz rates a servo needs longer than 5 ticks to start)
+STILL_TICKS, STILL_S = 5, 0.025
 
 
 @dataclass
@@ -326,20 +328,24 @@ class Rig:
         watchdogs are armed while it moves and disarmed once it is there (the servos hold)."""
         requests, by_param = self._requests_of(posture)
         ticker = Ticker(self.clock, self.rate_hz)
+        still_ticks = max(STILL_TICKS, math.ceil(STILL_S * self.rate_hz - 1e-9))
         self._arm()
         try:
-            still, previous = 0, None
+            still, previous, previous_sent = 0, None, None
             while True:
                 slot = ticker.wait()
                 tick = self.tick(requests, by_param, t_s=slot.t_s)
-                # Still: the servos stopped short (a load, a stop) and will not get closer.
-                same = previous is not None and np.array_equal(previous, tick.measured, equal_nan=True)
-                still, previous = (still + 1 if same else 0), tick.measured
+                # Still: the servos stopped short (a load, a stop) and will not get closer. A
+                # command that just changed (the last sub-tick steps of a fast rate) restarts it.
+                same = (previous is not None and previous_sent is not None
+                        and np.array_equal(previous, tick.measured, equal_nan=True)
+                        and np.array_equal(previous_sent, tick.sent))
+                still, previous, previous_sent = (still + 1 if same else 0), tick.measured, tick.sent
                 if self.guard.reached(requests, by_param) and self._settled(tick):
                     reached = self.read()
                     self._disarm()
                     return reached
-                if self.guard.reached(requests, by_param) and still >= STILL_TICKS:
+                if self.guard.reached(requests, by_param) and still >= still_ticks:
                     raise self._blocked(tick)
                 if slot.t_s > timeout_s:
                     raise RigFault(f"the rig did not reach the posture in {timeout_s:g} s; measured: "

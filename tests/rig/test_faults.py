@@ -203,6 +203,24 @@ def test_a_posture_the_joint_cannot_reach_is_reported_and_the_servo_stops_pushin
     assert virtual.servo(1).table.get("Hardware Error Status") == 0
 
 
+@pytest.mark.parametrize(("start", "target"), [(0.088, 0.0), (1.9, 0.0), (0.0, 0.3), (0.0, 30.0)])
+def test_a_fast_rate_reaches_a_posture_its_last_steps_approach_below_a_tick(open_knee, start, target):
+    """At 2565 Hz (50 % of the knee's wire limit at 4 Mbps) the guard's last steps towards a
+    posture are a fraction of a servo tick, so a goal in ticks stands for several control ticks
+    and then moves once more: the servo following it is not a blocked joint."""
+    rig, _ = open_knee(rate_hz=2565, torque=True)
+    rig.command({"femur_tibia.flexion": start})
+    reached = rig.command({"femur_tibia.flexion": target})
+    assert abs(reached["femur_tibia.flexion"] - target) < 0.1
+
+
+def test_a_blocked_joint_is_still_reported_at_a_fast_rate(open_knee, tmp_path):
+    rig, _ = open_knee(rig_name=str(knee_rig_with_stop(tmp_path, 2600)), rate_hz=2565, torque=True)
+    with pytest.raises(RigFault, match=r"femur_tibia\.flexion stopped at 48\.5 deg, short of 90\.0") as caught:
+        rig.command({"femur_tibia.flexion": 90})
+    assert caught.value.reason == "blocked"
+
+
 def test_pose_reports_a_blocked_joint_and_exits_3(tmp_path):
     result = run_cli("pose", "knee", "femur_tibia.flexion=90", "--bus", f"sim:{knee_rig_with_stop(tmp_path, 2600)}",
                      "--calibration", str(data.path("knee_calibration")))

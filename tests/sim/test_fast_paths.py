@@ -1,8 +1,10 @@
 """The shortcuts that keep a sync cycle cheap give exactly what the plain ways give.
 
 Each shortcut (pair-table CRC, skipping stuffing when there is nothing to stuff, cached status
-headers, cached write layouts, the bus's cached roster of who is on the wire) is checked
-against a plain, byte-at-a-time version of the same rule, written out here.
+headers, the Fast Read answer in one pass, cached write layouts, a write of one whole item, the
+bus's cached roster of who is on the wire, the decoder's remembered chunks, the in-process
+port's one entry per reply) is checked against a plain version of the same rule: written out
+here, or the general path with the shortcut turned off.
 """
 
 from __future__ import annotations
