@@ -191,15 +191,6 @@ class VirtualServo:
         instruction, and Protocol 1.0's Range Error is read the same way.
         """
         self.update()
-        whole = self._whole_items.get((address, len(data)))
-        if whole is not None:  # one item (a goal): what split_write would give, without its loop
-            w = ItemWrite(whole[0], int.from_bytes(data, "little", signed=whole[1]))
-            fault = self._check(w)
-            if fault is not Fault.NONE:
-                return fault
-            self._apply(w)
-            self._dirty = True
-            return Fault.NONE
         writes = self._checked_writes(address, data)
         if isinstance(writes, Fault):
             return writes
@@ -213,6 +204,11 @@ class VirtualServo:
         indirect = self._indirect_targets(address, len(data)) if address in self._indirect_starts else None
         if indirect is not None:
             return self._indirect_writes(indirect, data)
+        whole = self._whole_items.get((address, len(data)))
+        if whole is not None:  # one item (a goal): what split_write would give, without its loop
+            w = ItemWrite(whole[0], int.from_bytes(data, "little", signed=whole[1]))
+            fault = self._check(w)
+            return [w] if fault is Fault.NONE else fault
         writes = self.table.split_write(address, data)
         if isinstance(writes, Fault):
             return writes
