@@ -28,6 +28,7 @@ from rigbridge.firmware_profiles import ControlItem, Profile
 from rigbridge.servo.bus import DEFAULT_BAUD, REBOOT_WAIT_S, ServoBus, ServoInfo
 from rigbridge.servo.groups import GroupTransfers
 from rigbridge.servo.hardware import HardwareErrors
+from rigbridge.servo.packet_handler import packet_handler
 from rigbridge.servo.ports import UrlPortHandler
 from rigbridge.servo.registers import Registers
 from rigbridge.servo.scanner import Scanner
@@ -75,7 +76,7 @@ class DynamixelBus(ServoBus):
         self.timeout_ms = timeout_ms
         self.on_close: list[Callable[[], None]] = []  # what else closing releases (a published virtual bus)
         self._virtual: VirtualBus | None = None
-        link = Transactor(_open_port(port, baud, timeout_ms), PacketHandler(protocol), spec=self.spec, baud=baud,
+        link = Transactor(_open_port(port, baud, timeout_ms), packet_handler(protocol), spec=self.spec, baud=baud,
                           protocol=int(protocol), retries=retries)
         registers = Registers(link)
         self._link = link
