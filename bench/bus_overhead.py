@@ -4,7 +4,9 @@
 
 Both run the same cycle (Goal Position to every servo, Present Position from every servo)
 on a port that answers instantly with recorded replies, so only client CPU is measured (this
-thread's CPU time): what rigbridge adds on top of the SDK's GroupSyncWrite + GroupSyncRead. The
+thread's CPU time): what rigbridge adds on top of the SDK's GroupSyncWrite + GroupSyncRead. Both
+use the bus's packet handler (rigbridge.servo.packet_handler: the SDK's, with a cheaper CRC and
+stuffing check), so that the row measures the bus's own layers, not that handler. The
 sides take turns run by run; medians, warm-up excluded. The cycle runs in a tight loop here;
 bench/command_path.py measures the same calls inside the whole command path. Target (issue 4):
 rigbridge adds no more than 25 % to the SDK's own cost.
@@ -13,10 +15,11 @@ rigbridge adds no more than 25 % to the SDK's own cost.
 from __future__ import annotations
 
 from common import Canned, budget, cpu_time, median_times, row, run_alone
-from dynamixel_sdk import COMM_SUCCESS, GroupSyncRead, GroupSyncWrite, PacketHandler
+from dynamixel_sdk import COMM_SUCCESS, GroupSyncRead, GroupSyncWrite
 
 from rigbridge.firmware_profiles import load_profile
 from rigbridge.servo.dynamixel import DynamixelBus
+from rigbridge.servo.packet_handler import packet_handler
 from rigbridge.servo.ports import UrlPortHandler
 from rigbridge.sim import VirtualBus, VirtualServo, publish
 
@@ -37,7 +40,7 @@ def recorded_replies(count: int) -> tuple[dict[bytes, bytes], str]:
 
 
 def sdk_cycle(port, count: int):
-    packets = PacketHandler(2.0)
+    packets = packet_handler(2.0)  # the bus's: see the module doc
     write = GroupSyncWrite(port, packets, GOAL_POSITION, 4)
     for i in range(1, count + 1):
         write.addParam(i, list((2048).to_bytes(4, "little")))

@@ -9,7 +9,8 @@ which runs into the Figure 8 Modifier), each with its bundled calibration, at 20
   (Fast) Sync Read of Present Position and the inverse calibration of what came back;
 - the raw SDK's cycle: GroupSyncWrite (changeParam per servo, txPacket) of the very goals the
   bridge sent, then GroupSyncRead (the same Fast or plain Sync Read the rig sends) and getData
-  per servo, of the same ids and addresses.
+  per servo, of the same ids and addresses, with the SDK's own packet handler (the bridge's
+  does the CRC and the stuffing check in fewer steps: rigbridge.servo.packet_handler).
 Both run on a port that answers at once with replies recorded from the virtual rig (bench/common.py
 Canned): no sim and no wire in the measurement, only the client's CPU (this thread's CPU time).
 The rig is opened on the virtual rig as a user opens it (checks, set-up, Fast Sync Read probe);
@@ -26,7 +27,7 @@ import time
 
 import numpy as np
 from common import Budget, Canned, budget, cpu_time, median_times, row, run_alone
-from dynamixel_sdk import COMM_SUCCESS, GroupSyncRead, GroupSyncWrite
+from dynamixel_sdk import COMM_SUCCESS, GroupSyncRead, GroupSyncWrite, PacketHandler
 
 from rigbridge import data, load_body, load_motion
 from rigbridge.formats.calibration_xml import load_calibration
@@ -102,13 +103,15 @@ class Case:
 
 
 class RawSdk:
-    """The same packets built and parsed by dynamixel-sdk alone, on the same canned replies."""
+    """The same packets built and parsed by dynamixel-sdk alone, as shipped (its own packet
+    handler, not the bus's: rigbridge.servo.packet_handler), on the same canned replies."""
 
     def __init__(self, case: Case, goals: list[dict[int, int]]):
         port = Canned(case.replies)
         self.ids, self.address, self.size = case.ids, case.present.address, case.present.size
-        self.write = GroupSyncWrite(port, case.bus.packets, case.goal.address, case.goal.size)
-        self.read = GroupSyncRead(port, case.bus.packets, self.address, self.size)
+        packets = PacketHandler(2.0)
+        self.write = GroupSyncWrite(port, packets, case.goal.address, case.goal.size)
+        self.read = GroupSyncRead(port, packets, self.address, self.size)
         for i in self.ids:
             self.write.addParam(i, [0] * case.goal.size)
             self.read.addParam(i)
