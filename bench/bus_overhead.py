@@ -4,9 +4,10 @@
 
 Both run the same cycle (Goal Position to every servo, Present Position from every servo)
 on a port that answers instantly with recorded replies, so only client CPU is measured (this
-thread's CPU time): what rigbridge adds on top of the SDK's GroupSyncWrite + GroupSyncRead. Both
-use the bus's packet handler (rigbridge.servo.packet_handler: the SDK's, with a cheaper CRC and
-stuffing check), so that the row measures the bus's own layers, not that handler. The
+thread's CPU time): what rigbridge costs next to the SDK's GroupSyncWrite + GroupSyncRead. Two
+peers: the SDK as shipped (the target's peer: what a user of the raw SDK pays), and the same SDK
+calls over the bus's packet handler (rigbridge.servo.packet_handler: the SDK's, with a cheaper
+CRC and stuffing check), which leaves the bus's own layers as the difference. The
 sides take turns run by run; medians, warm-up excluded. The cycle runs in a tight loop here;
 bench/command_path.py measures the same calls inside the whole command path. Target (issue 4):
 rigbridge adds no more than 25 % to the SDK's own cost.
@@ -15,7 +16,7 @@ rigbridge adds no more than 25 % to the SDK's own cost.
 from __future__ import annotations
 
 from common import Canned, budget, cpu_time, median_times, row, run_alone
-from dynamixel_sdk import COMM_SUCCESS, GroupSyncRead, GroupSyncWrite
+from dynamixel_sdk import COMM_SUCCESS, GroupSyncRead, GroupSyncWrite, PacketHandler
 
 from rigbridge.firmware_profiles import load_profile
 from rigbridge.servo.dynamixel import DynamixelBus
@@ -39,8 +40,9 @@ def recorded_replies(count: int) -> tuple[dict[bytes, bytes], str]:
     return {e.request: b"".join(r.data for r in e.replies) for e in virtual.log}, url
 
 
-def sdk_cycle(port, count: int):
-    packets = packet_handler(2.0)  # the bus's: see the module doc
+def sdk_cycle(port, count: int, packets=None):
+    """The cycle through the SDK's group classes; ``packets``: the SDK's own handler by default."""
+    packets = PacketHandler(2.0) if packets is None else packets
     write = GroupSyncWrite(port, packets, GOAL_POSITION, 4)
     for i in range(1, count + 1):
         write.addParam(i, list((2048).to_bytes(4, "little")))
@@ -77,13 +79,18 @@ def rows(quick: bool = False, *, smoke: bool = False, seconds: float | None = No
     out = []
     for count in (3, 12):
         replies, url = recorded_replies(count)
-        ours, sdk = median_times([rigbridge_cycle(url, replies, count), sdk_cycle(Canned(replies), count)], spend,
-                                 clock=cpu_time)
+        ours, sdk, sdk_ours = median_times([rigbridge_cycle(url, replies, count), sdk_cycle(Canned(replies), count),
+                                            sdk_cycle(Canned(replies), count, packet_handler(2.0))],
+                                           spend, clock=cpu_time)
         met = ours <= (1 + ADDED) * sdk
         note = "" if met else f"rigbridge adds {(ours - sdk) / sdk:.0%} to the SDK's cycle"
-        out.append(row(f"ServoBus sync write + sync read, {count} servos", ours * 1e6, "us",
-                       peer="dynamixel-sdk GroupSyncWrite + GroupSyncRead", peer_value=sdk * 1e6,
-                       target=f"<= {1 + ADDED:g}x peer", met=met, note=note))
+        label = f"ServoBus sync write + sync read, {count} servos"
+        out.append(row(label, ours * 1e6, "us", peer="dynamixel-sdk GroupSyncWrite + GroupSyncRead",
+                       peer_value=sdk * 1e6, target=f"<= {1 + ADDED:g}x peer", met=met, note=note))
+        out.append(row(label, ours * 1e6, "us", peer="the same over rigbridge's packet handler",
+                       peer_value=sdk_ours * 1e6,
+                       note=f"the bus's own layers: {(ours - sdk_ours) * 1e6:.1f} us a cycle (lock, counters, "
+                            f"plans, status error bytes)"))
     return out
 
 

@@ -1,14 +1,14 @@
 """dynamixel-sdk's Protocol 2.0 packet handler with its per-byte helpers made cheap.
 
 Every packet the SDK sends or receives goes through ``updateCRC``, and every one it sends
-through ``addStuffing``. The SDK's CRC takes a Python step a byte, and its stuffing copies a packet byte by byte even when
-there is nothing to stuff: 5 to 9 us each for a knee's Sync Write, on the command path hundreds
-of times a second. ``FastProtocol2PacketHandler`` keeps the SDK's packet code and gives these
-helpers the same results, faster: the CRC two bytes a step (a table of the CRC of every 16-bit
-value, built once a process, 26 ms), and no copy when the packet holds no FF FF FD (then
-stuffing changes nothing, in the SDK either).
-A packet that does need stuffing goes to the SDK's own code, so that the SDK's behaviour,
-quirks included (see tests/sim/test_sdk_interop.py), stays what it is.
+through ``addStuffing``. The SDK's CRC takes a Python step a byte, and its stuffing copies a
+packet byte by byte even when there is nothing to stuff: 5 to 9 us each for a knee's Sync
+Write, on the command path hundreds of times a second. ``FastProtocol2PacketHandler`` keeps
+the SDK's packet code and gives these helpers the same results in fewer steps: the CRC two
+bytes a step (a table of the CRC of every 16-bit value, built once a process, 26 ms), and no
+copy when the packet holds no FF FF FD (then stuffing changes nothing, in the SDK either). A
+packet that does need stuffing goes to the SDK's own code, so that the SDK's behaviour, quirks
+included (see tests/sim/test_sdk_interop.py), stays what it is.
 tests/servo/test_packet_handler.py checks both against the SDK's on random packets.
 """
 

@@ -65,7 +65,8 @@ def test_sdk_built_packets_are_byte_for_byte_the_same(params):
 
     ours, theirs = Port(), Port()
     data = params or [0]
-    assert OURS.writeTxOnly(ours, 3, 116, len(data), list(data)) == SDK.writeTxOnly(theirs, 3, 116, len(data), list(data))
+    sent = OURS.writeTxOnly(ours, 3, 116, len(data), list(data))
+    assert sent == SDK.writeTxOnly(theirs, 3, 116, len(data), list(data))
     assert ours.written == theirs.written
 
 
