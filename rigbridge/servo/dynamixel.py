@@ -8,7 +8,8 @@ DynamixelBus is made of parts, each with one job, that all talk through one Tran
 (transactor.py: port, lock, retries, counters, status errors, alerts): Registers (pings and
 one register by name), GroupTransfers (sync, fast sync and bulk reads and writes), Scanner,
 HardwareErrors (and REBOOT) and SetupHelpers (settings by what they mean). The bus opens the
-port, composes the parts and implements ServoBus by handing each call to its part.
+port, composes the parts and implements ServoBus by handing each call to its part. Its Protocol
+2.0 packets go through the SDK's handler with a cheaper CRC and stuffing check (packet_handler.py).
 """
 
 from __future__ import annotations

@@ -17,9 +17,9 @@ from __future__ import annotations
 from dynamixel_sdk import PacketHandler as sdk_packet_handler
 from dynamixel_sdk import Protocol2PacketHandler
 
-CRC16_POLYNOMIAL = 0x8005  # e-Manual, Protocol 2.0, CRC: CRC-16 (IBM), not reflected, initial value 0
+# e-Manual, Protocol 2.0, CRC: x^16 + x^15 + x^2 + 1, initial value 0, not reflected, no final XOR.
+CRC16_POLYNOMIAL = 0x8005
 INSTRUCTION_AT = 7  # FF FF FD 00 ID LEN_L LEN_H, then the instruction
-STUFFED = (0xFF, 0xFF, 0xFD)  # a header in the payload: the sender adds an FD after it
 
 
 def _crc16_table() -> tuple[int, ...]:

@@ -3,11 +3,15 @@ ways (the SDK's quirks included), and the packets a bus sends and accepts."""
 
 from __future__ import annotations
 
+import csv
+
 import dynamixel_sdk as dxl
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rigbridge.servo.packet_handler import FastProtocol2PacketHandler, packet_handler
+from tests.conftest import REFERENCE
 
 SDK = dxl.Protocol2PacketHandler()
 OURS = FastProtocol2PacketHandler()
@@ -29,10 +33,20 @@ def test_crc_is_the_sdks(data, start, draw):
     assert OURS.updateCRC(start, data, size) == SDK.updateCRC(start, data, size)
 
 
-def test_crc_of_the_emanual_example():
-    # e-Manual, Protocol 2.0, CRC: a READ of Present Position on ID 1 ends in CRC 1D 15.
-    request = [0xFF, 0xFF, 0xFD, 0x00, 0x01, 0x07, 0x00, 0x02, 0x84, 0x00, 0x04, 0x00]
-    assert OURS.updateCRC(0, request, len(request)) == 0x151D
+def crc_vectors() -> list[list[str]]:
+    """The e-Manual's Protocol 2.0 packets and their CRCs (../shared/reference/dynamixel)."""
+    path = REFERENCE / "dynamixel" / "crc_test_vectors_protocol2.csv"
+    if not path.exists():
+        pytest.fail(f"reference data missing: {path} (the checkout needs ../shared beside it)")
+    lines = [line for line in path.read_text().splitlines() if not line.startswith("#")]
+    return list(csv.reader(lines))[1:]  # the column names
+
+
+@pytest.mark.parametrize("case,covered,crc", crc_vectors())
+def test_crc_of_the_emanual_examples(case, covered, crc):
+    data = [int(x, 16) for x in covered.split()]
+    low, high = (int(x, 16) for x in crc.split()[:2])  # low byte first
+    assert OURS.updateCRC(0, data, len(data)) == low | high << 8, case
 
 
 @settings(max_examples=500)
