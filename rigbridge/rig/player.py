@@ -17,12 +17,13 @@ from rigbridge.errors import BusError, LimitError, RigFault
 from rigbridge.motion import Motion, Trajectory
 from rigbridge.rig.recorder import Recorder
 from rigbridge.rig.rig import Rig, RunStats, Tick, Upcoming
-from rigbridge.rig.ticker import Ticker
+from rigbridge.rig.ticker import Ticker, collector_paused
 
 LOG = logging.getLogger("rigbridge.rig")
 Progress = Callable[[int, int], None]  # (ticks done, ticks in all)
 
 
+@collector_paused()  # no garbage collection stalls a tick (rigbridge.rig.ticker)
 def play(rig: Rig, motion: Motion, *, record: str | Path | None = None, speed: float = 1.0,
          progress: Progress | None = None, on_tick: Callable[[Tick], None] | None = None,
          lead_in: bool = True) -> RunStats:

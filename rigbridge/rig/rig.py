@@ -29,7 +29,7 @@ from rigbridge.model import Body, Posture
 from rigbridge.rig.clock import Clock, SystemClock
 from rigbridge.rig.connect import arm_watchdogs, check_servos, configure, disarm_watchdogs, wire_note
 from rigbridge.rig.measured import compile_measure
-from rigbridge.rig.ticker import Ticker
+from rigbridge.rig.ticker import Ticker, collector_paused
 from rigbridge.servo.bus import ServoBus
 from rigbridge.servo.setup import WATCHDOG_TRIPPED
 
@@ -322,6 +322,7 @@ class Rig:
         self.notes.append(note)
         return True
 
+    @collector_paused()  # no garbage collection stalls a tick (rigbridge.rig.ticker)
     def command(self, posture: Posture | Mapping[str, float], *, timeout_s: float = 10.0) -> dict[str, float]:
         """Move to a posture through the guard, at the control rate, and wait until the servos
         are there; returns the measured posture. A Mapping gives values by Dof name. The

@@ -9,6 +9,9 @@ slows a motion down.
 
 from __future__ import annotations
 
+import gc
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 from rigbridge.rig.clock import Clock
@@ -68,3 +71,23 @@ class Ticker:
         self.worst_late_s = max(self.worst_late_s, late)
         self._next = k + 1
         return Slot(k, k * period, late, skipped)
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off while a loop of bounded length runs (a motion, a
+    move), and as it was afterwards.
+
+    A collection stops the whole process: on the 2-core development VM about 0.15 ms for the
+    youngest generation and 1 to 2 ms for the next, which is a late tick at rates of a kilohertz
+    and more. A rig's ticks make no reference cycles (tests/rig/test_collector.py), so what they
+    allocate is freed as it goes and the collector would find nothing in them. Cycles made
+    meanwhile by other code (another thread, a callback) wait for the first collection after.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
