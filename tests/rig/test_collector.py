@@ -41,6 +41,25 @@ def test_a_motion_makes_no_reference_cycles(name, motion_name, request, virtual_
     assert gc.collect() == 0  # unreachable objects found: none came from the motion
 
 
+def test_retried_replies_make_no_reference_cycles(open_knee, knee_cycle, collector_on):
+    """Replies lost now and then (the soak's faults): the retries leave nothing for the collector either."""
+    rig, virtual = open_knee(torque=True)
+    ticks = [0]
+
+    def drop_a_reply(tick):
+        ticks[0] += 1
+        if ticks[0] % 40 == 0:
+            virtual.faults_of(1 + ticks[0] // 40 % 3).drop_replies = 1
+
+    rig.play(knee_cycle, on_tick=drop_a_reply)
+    gc.collect()
+    gc.disable()
+    timeouts = rig.bus.counters["timeouts"]
+    rig.play(knee_cycle, on_tick=drop_a_reply)
+    assert rig.bus.counters["timeouts"] - timeouts >= 5  # replies were lost and retried
+    assert gc.collect() == 0
+
+
 def test_the_collector_is_off_while_a_motion_plays_and_on_after(open_knee, knee_cycle, collector_on):
     rig, _ = open_knee(torque=True)
     seen = []
