@@ -87,10 +87,10 @@ def rows(quick: bool = False, *, smoke: bool = False, seconds: float | None = No
         label = f"ServoBus sync write + sync read, {count} servos"
         out.append(row(label, ours * 1e6, "us", peer="dynamixel-sdk GroupSyncWrite + GroupSyncRead",
                        peer_value=sdk * 1e6, target=f"<= {1 + ADDED:g}x peer", met=met, note=note))
-        out.append(row(label, ours * 1e6, "us", peer="the same over rigbridge's packet handler",
-                       peer_value=sdk_ours * 1e6,
-                       note=f"the bus's own layers: {(ours - sdk_ours) * 1e6:.1f} us a cycle (lock, counters, "
-                            f"plans, status error bytes)"))
+        out.append(row(f"{label}: the bus's own layers", ours * 1e6, "us",
+                       peer="the same over rigbridge's packet handler", peer_value=sdk_ours * 1e6,
+                       note=f"{(ours - sdk_ours) * 1e6:.1f} us a cycle over the SDK's calls with the same packet "
+                            f"handler (the lock, the counters, the plans, the status error bytes)"))
     return out
 
 
