@@ -73,9 +73,9 @@ class StreamDecoder:
         # Recent chunks that were exactly whole packets, and what they decoded to, the most recently
         # used last: a rig sends the same read request every cycle, between Sync Writes that differ.
         # (Decoding depends on the bytes alone when nothing was buffered before and nothing is
-        # left after; the packets are frozen, so they are shared.)
+        # left after, status and max_length being fixed from here on; the packets are frozen, so
+        # they are shared.)
         self._whole: dict[bytes, tuple[Packet | Status | DecodeFault, ...]] = {}
-        self._whole_for = (status, max_length)  # what those chunks were decoded with
 
     @property
     def pending(self) -> int:
@@ -84,9 +84,6 @@ class StreamDecoder:
 
     def feed(self, data: bytes) -> list[Packet | Status | DecodeFault]:
         fresh, whole = not self._buf, self._whole
-        if self._whole_for != (self.status, self.max_length):
-            whole.clear()
-            self._whole_for = (self.status, self.max_length)
         if fresh and isinstance(data, bytes) and data in whole:  # (a bytearray is not a key)
             out = whole[data] = whole.pop(data)  # now the most recently used
             return list(out)

@@ -332,16 +332,15 @@ class Rig:
         still_ticks = max(STILL_TICKS, math.ceil(STILL_S * self.rate_hz - 1e-9))
         self._arm()
         try:
-            still, previous, previous_sent = 0, None, None
+            still, previous = 0, None  # the tick before: (measured, sent)
             while True:
                 slot = ticker.wait()
                 tick = self.tick(requests, by_param, t_s=slot.t_s)
                 # Still: the servos stopped short (a load, a stop) and will not get closer. A
                 # command that just changed (the last sub-tick steps of a fast rate) restarts it.
-                same = (previous is not None and previous_sent is not None
-                        and np.array_equal(previous, tick.measured, equal_nan=True)
-                        and np.array_equal(previous_sent, tick.sent))
-                still, previous, previous_sent = (still + 1 if same else 0), tick.measured, tick.sent
+                same = (previous is not None and np.array_equal(previous[0], tick.measured, equal_nan=True)
+                        and np.array_equal(previous[1], tick.sent))
+                still, previous = (still + 1 if same else 0), (tick.measured, tick.sent)
                 if self.guard.reached(requests, by_param) and self._settled(tick):
                     reached = self.read()
                     self._disarm()

@@ -49,9 +49,10 @@ def _crc16_pair_table() -> tuple[int, ...]:
     return _pair_table
 
 
-def _has_header_in_payload(packet: list[int], end: int) -> bool:
-    """Does FF FF FD end anywhere in packet[INSTRUCTION_AT:end] (a header's FD: the SDK's test)?"""
-    at = INSTRUCTION_AT
+def _has_header_in_payload(packet: list[int]) -> bool:
+    """Does FF FF FD end anywhere from the instruction to the last parameter (the CRC is not
+    stuffed)? The SDK's test, in both directions, for where stuffing has work to do."""
+    at, end = INSTRUCTION_AT, INSTRUCTION_AT + (packet[5] | packet[6] << 8) - 2
     while True:
         try:
             at = packet.index(0xFD, at, end)
@@ -79,16 +80,14 @@ class FastProtocol2PacketHandler(Protocol2PacketHandler):
         return crc
 
     def addStuffing(self, packet: list[int]) -> list[int]:
-        length = packet[5] | packet[6] << 8
-        if _has_header_in_payload(packet, INSTRUCTION_AT + length - 2):  # the CRC is not stuffed
+        if _has_header_in_payload(packet):
             return super().addStuffing(packet)
         return packet  # the SDK would copy it unchanged and write the same length back
 
     def removeStuffing(self, packet: list[int]) -> list[int]:
-        length = packet[5] | packet[6] << 8
         # The SDK drops an FD that follows FF FF FD within instruction .. parameters; without
         # one FF FF FD there it only writes the same length back.
-        if _has_header_in_payload(packet, INSTRUCTION_AT + length - 2):
+        if _has_header_in_payload(packet):
             return super().removeStuffing(packet)
         return packet
 
