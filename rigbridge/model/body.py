@@ -7,6 +7,7 @@ once. A single ``Posture`` is the same pass with one row.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -241,7 +242,8 @@ class Body:
         values = np.asarray(values, dtype=float)
         if values.ndim == 1:
             return self._kinematics.gims_one(values.tolist())
-        flat = self._kinematics.gims_many(values.reshape(-1, values.shape[-1]))
+        postures = math.prod(values.shape[:-1])  # not reshape(-1, n): a body without Dofs has n = 0
+        flat = self._kinematics.gims_many(values.reshape(postures, values.shape[-1]))
         return flat.reshape(*values.shape[:-1], *flat.shape[1:])
 
     def gims_one(self, values: Sequence[float]) -> np.ndarray:

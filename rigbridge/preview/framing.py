@@ -149,7 +149,10 @@ def select(body: Body, subject: Subject | None, meshes: Mapping[str, Mesh]) -> S
     else:
         roles = {key: SUBJECT for key in world}
         root = body.joints[0]
-        if root.type is JointType.FIXED and not root.dofs and root.name not in subject.only:
+        # A fixed root's bones that no child touches (an imported model's ground plate) are left
+        # out, unless asked for or unless the root is all the body has to draw.
+        alone = all(joint is root or not joint.graphics for joint in body.joints)
+        if root.type is JointType.FIXED and not root.dofs and root.name not in subject.only and not alone:
             gims = body.gims(body.rest_values)
             touching: set[str] = set()
             for j, joint in enumerate(body.joints):

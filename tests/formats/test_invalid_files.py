@@ -84,6 +84,8 @@ CASES: dict[str, Case] = {
         Case(BODY, 6, 56, "Dof 'elbow.flexion': min 150 is greater than max 0"),
     "body_axis_zero_length.xml":
         Case(BODY, 6, 43, "Dof 'elbow.flexion': its axis (0.0, 0.0, 0.0) has zero length"),
+    "body_mesh_scale_zero.xml":
+        Case(BODY, 5, 60, "mesh_scale 1000 0 1000 has a zero factor, which flattens the mesh"),
     "body_comfort_outside_range.xml":
         Case(BODY, 7, 29, "Dof 'elbow.flexion': comfort range 10..170 must lie inside its range 0..150"),
     "body_rest_outside_range.xml":

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rigbridge.errors import ModelError, PostureError
-from rigbridge.model import Body, Dof, GraphicObject, Joint
+from rigbridge.model import Body, Dof, GraphicObject, Joint, JointType
 
 # A planar arm, lengths in mm: shoulder at (0, 1000, 0) turning about z, upper arm 300 mm down
 # -y, elbow turning about z, forearm 250 mm, a hand graphic 80 mm beyond the wrist.
@@ -105,3 +105,16 @@ def test_unknown_dof_names_are_posture_errors_naming_the_alternatives():
         posture.set_value("elbow.flex", 3)
     with pytest.raises(PostureError, match="0..1"):
         posture.set_param("elbow.flexion", 1.5)
+
+
+def test_a_body_without_dofs_has_gims_for_one_posture_and_for_many():
+    """A bone to look at and nothing to move (a preview of one mesh): its postures have no
+    numbers, one or many of them (before: numpy could not reshape (k, 0) rows)."""
+    lifted = Joint("base", JointType.FIXED, translation_mm=(0.0, 100.0, 0.0),
+                   graphics=(GraphicObject("femur", shape="femur"),))
+    body = Body(name="still", joints=(lifted,))
+    one = body.gims(np.zeros(0))
+    many = body.gims(np.zeros((5, 0)))
+    assert one.shape == (1, 4, 4) and many.shape == (5, 1, 4, 4)
+    assert np.allclose(many, one) and one[0, 1, 3] == pytest.approx(100.0)
+    assert body.graphic_gims(np.zeros((2, 3, 0)))["base.femur"].shape == (2, 3, 4, 4)

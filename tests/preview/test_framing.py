@@ -27,6 +27,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from rigbridge.model import Body
+from rigbridge.model.joint import GraphicObject, Joint, JointType
 from rigbridge.preview import Camera, Overlays, Scene
 from rigbridge.preview.camera import view_direction
 from rigbridge.preview.framing import (
@@ -123,6 +125,20 @@ def test_the_arm_is_drawn_without_its_ribcage_unless_the_thorax_is_the_subject(a
     assert "world_thorax.thorax" not in default and default["world_thorax.scapula"] == SUBJECT
     assert Scene(arm, subject=Subject("world_thorax")).selection.roles["world_thorax.thorax"] == SUBJECT
     assert "world_thorax.thorax" in Scene(arm, subject=Subject(only=("world_thorax",))).selection.roles
+
+
+def test_a_body_that_is_only_its_fixed_root_draws_the_roots_bones(gl):
+    """The rule above leaves out a fixed root's bones that no child touches (the thorax, an
+    imported model's ground plate); a body with no other joint to draw keeps them, or the
+    picture would be empty (before: a blank PNG, and no ground)."""
+    femur = GraphicObject("femur", shape="femur", size_mm=(400.0, 60.0, 80.0))
+    bone = Body(name="femur_only", joints=(Joint("base", JointType.FIXED, graphics=(femur,)),))
+    assert not bone.dof_names
+    scene, shot = aimed(bone, bone.rest_values)
+    assert scene.selection.roles == {"base.femur": SUBJECT}
+    _, height, share = coverage(ids_of(gl, scene, shot, bone.rest_values), scene, ["base.femur"])
+    assert height >= 0.85 and share >= 0.02  # the bone fills the frame
+    assert shot.ground is not None
 
 
 def test_hide_and_only_take_joints_bones_out(arm, knee):

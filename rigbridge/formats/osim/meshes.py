@@ -48,6 +48,8 @@ def _numbers(element: etree._Element | None, count: int, default: tuple[float, .
 
 def _scale(element: etree._Element) -> tuple[float, float, float]:
     x, y, z = _numbers(element.find("scale_factors"), 3, (1.0, 1.0, 1.0))
+    if 0.0 in (x, y, z):
+        raise ValueError("a zero scale factor flattens the mesh")  # a body file refuses it too
     return x, y, z
 
 

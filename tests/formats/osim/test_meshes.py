@@ -170,3 +170,17 @@ def test_the_command_line_takes_geometry_and_says_what_it_missed_once(tmp_path):
     graphics = [g for j in load_body(tmp_path / "knee.xml").joints for g in j.graphics]
     assert [Path(g.mesh).name for g in graphics] == ["r_femur.vtp", "r_tibia.vtp", "r_fibula.vtp", "r_patella.vtp"]
     assert all(Path(g.mesh).is_file() for g in graphics)  # the relative paths the file wrote still lead there
+
+
+@pytest.mark.parametrize("layout", [4, 3])
+def test_a_mesh_with_a_zero_scale_factor_is_left_out_and_the_body_saves_and_loads(tmp_path, layout):
+    """A zero factor would flatten the bone; a body file refuses it (docs/formats.md), so the
+    import leaves that mesh out, as it does any mesh element it cannot read."""
+    path = model_with_meshes(tmp_path, layout)
+    path.write_text(path.read_text().replace("<scale_factors>0.9 1 1.1</scale_factors>",
+                                             "<scale_factors>0.9 0 1.1</scale_factors>"))
+    result = import_osim(path, ["knee_r"], geometry=[tmp_path / "extra"])
+    assert [g.name for g in result.body.joint("knee_r").graphics] == ["tibia_r"]
+    saved = tmp_path / "knee.xml"
+    save_body(result.body, saved)
+    assert [g.name for g in load_body(saved).joint("knee_r").graphics] == ["tibia_r"]
