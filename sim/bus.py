@@ -18,7 +18,7 @@ from typing import NamedTuple
 from rigbridge.sim import protocol1 as p1
 from rigbridge.sim import protocol2 as p2
 from rigbridge.sim.clock import RealClock, SimClock
-from rigbridge.sim.control_table import Fault
+from rigbridge.sim.control_table import OK, Fault
 from rigbridge.sim.servo import VirtualServo
 
 BROADCAST = 0xFE
@@ -90,6 +90,15 @@ class Exchange:
     replies: list[Reply] = field(default_factory=list)
 
 
+# The instruction sets the dispatch tests every packet against, as plain ints: naming an IntEnum
+# member is a slow class attribute lookup on CPython 3.11 (about 0.2 us), a rig's cycle names a
+# dozen of them, and the sets are fixed.
+_PING2, _SYNC_WRITE2 = int(Ins2.PING), int(Ins2.SYNC_WRITE)
+_GROUP_READS2 = frozenset(map(int, (Ins2.SYNC_READ, Ins2.FAST_SYNC_READ, Ins2.BULK_READ, Ins2.FAST_BULK_READ)))
+_SYNC_READS2 = frozenset(map(int, (Ins2.SYNC_READ, Ins2.FAST_SYNC_READ)))
+_FAST_READS2 = frozenset(map(int, (Ins2.FAST_SYNC_READ, Ins2.FAST_BULK_READ)))
+_GROUP_WRITES2 = frozenset(map(int, (Ins2.SYNC_WRITE, Ins2.BULK_WRITE)))
+
 _FEATURE_OF: dict[int, str] = {Ins2.SYNC_READ: "sync_read", Ins2.FAST_SYNC_READ: "fast_sync_read",
                                Ins2.BULK_READ: "bulk_read", Ins2.FAST_BULK_READ: "fast_bulk_read"}
 
@@ -109,7 +118,7 @@ def _first_with_id(servos: list[VirtualServo], servo_id: int) -> VirtualServo | 
 def _read_answer(result: bytes | Fault) -> tuple[Fault, bytes]:
     """A read's fault and data: a refused read answers with its error and no data (a padded
     answer could overflow Length)."""
-    return (result, b"") if isinstance(result, Fault) else (Fault.NONE, result)
+    return (result, b"") if isinstance(result, Fault) else (OK, result)
 
 
 def _writes_goal_position(servo: VirtualServo, code: int, params: bytes) -> bool:
@@ -296,12 +305,12 @@ class VirtualBus:
             target.heard()
             return self._reply2(target, Fault.CRC, b"", baud_bps, always=False)
         pid, code, params = packet.id, packet.instruction, packet.params
-        if code == Ins2.PING:
+        if code == _PING2:
             return self._ping2(pid, servos, baud_bps)
-        if code in (Ins2.SYNC_READ, Ins2.FAST_SYNC_READ, Ins2.BULK_READ, Ins2.FAST_BULK_READ):
+        if code in _GROUP_READS2:
             # A model without the instruction ignores it, as firmware that does not know it would.
             return self._group_read2(code, params, roster.readers(code)[1], baud_bps)
-        if code in (Ins2.SYNC_WRITE, Ins2.BULK_WRITE):
+        if code in _GROUP_WRITES2:
             self._group_write2(code, params, roster.by_id)
             return []
         targets = servos if pid == BROADCAST else [s for s in servos if s.id == pid]
@@ -371,7 +380,7 @@ class VirtualBus:
     def _group_read2(self, code: int, params: bytes, by_id: dict[int, VirtualServo],
                      baud_bps: int | None) -> list[Reply]:
         answers: list[tuple[VirtualServo, Fault, bytes]] = []
-        if code in (Ins2.SYNC_READ, Ins2.FAST_SYNC_READ):
+        if code in _SYNC_READS2:
             if len(params) < 5:
                 return []
             address, length = p2.u16(params, 0), p2.u16(params, 2)
@@ -388,7 +397,7 @@ class VirtualBus:
                 if servo is not None:
                     servo.heard()
                     answers.append((servo, *_read_answer(servo.read(p2.u16(params, k + 1), p2.u16(params, k + 3)))))
-        if code in (Ins2.FAST_SYNC_READ, Ins2.FAST_BULK_READ):
+        if code in _FAST_READS2:
             if not answers:
                 return []
             entries = [(self._error2(s, f), s.id, d) for s, f, d in answers]
@@ -404,7 +413,7 @@ class VirtualBus:
         return replies
 
     def _group_write2(self, code: int, params: bytes, by_id: dict[int, VirtualServo]) -> None:
-        if code == p2.Instruction.SYNC_WRITE:
+        if code == _SYNC_WRITE2:
             if len(params) < 4:
                 return
             address, length = p2.u16(params, 0), p2.u16(params, 2)

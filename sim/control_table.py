@@ -29,6 +29,11 @@ class Fault(IntEnum):
     ACCESS = StatusError.ACCESS.value
 
 
+# Fault.NONE under a plain module name, for the paths a sync cycle runs per servo: naming an
+# IntEnum member is a class attribute lookup that costs about 0.2 us on CPython 3.11.
+OK = Fault.NONE
+
+
 class ItemWrite(NamedTuple):
     """One whole item of a write request: the item and its decoded value (a named tuple:
     one is made per servo per Sync Write)."""
@@ -140,7 +145,7 @@ class ControlTable:
             except ValueError:  # e.g. a sign-magnitude speed with bits above the direction bit
                 return Fault.DATA_RANGE
             writes.append(ItemWrite(item, value))
-        return writes if fault is Fault.NONE else fault
+        return writes if fault is OK else fault
 
     def _layout(self, address: int, length: int) -> tuple[tuple[ControlItem, ...], Fault]:
         """The writable items that tile [address, address + length) from its start, and the
@@ -181,7 +186,7 @@ class ControlTable:
                 return Fault.DATA_LIMIT
         if spec.max_item is not None and value > limits[spec.max_item]:
             return Fault.DATA_LIMIT
-        return Fault.NONE
+        return OK
 
     @property
     def values(self) -> Mapping[str, int]:

@@ -124,7 +124,7 @@ _MIN_LENGTH = 3  # instruction + CRC
 _PREFIX = 7  # header (4) + ID + Length (2)
 _STUFF_PATTERN = b"\xff\xff\xfd"
 _STUFFED_PATTERN = b"\xff\xff\xfd\xfd"
-_STATUS = 0x55  # Instruction.STATUS as a plain int: bytes((enum member, ...)) is slower
+_STATUS = 0x55  # Instruction.STATUS as a plain int: naming an IntEnum member costs a slow class lookup
 
 
 def _make_crc_table() -> tuple[int, ...]:
@@ -224,6 +224,13 @@ def unstuff(body: bytes) -> bytes:
         if byte == 0xFD and i < n and body[i] == 0xFD and out[-3:] == _STUFF_PATTERN:
             i += 1
     return bytes(out)
+
+
+def _header_begun(buf: bytearray) -> int:
+    """How many of the last bytes are the start of a header (FF FF FD, FF FF or FF): 3, 2, 1 or 0."""
+    if buf.endswith(b"\xff"):
+        return 2 if buf.endswith(b"\xff\xff") else 1
+    return 3 if buf.endswith(b"\xff\xff\xfd") else 0
 
 
 def _valid_instruction_id(packet_id: int) -> bool:
@@ -327,7 +334,7 @@ def encode_fast_status(entries: Sequence[tuple[int, int, bytes]]) -> bytes:
         length += len(block) + 2
     if length > 0xFFFF:
         raise ValueError(f"packet too long: Length {length} > 65535")
-    head = HEADER + bytes((BROADCAST_ID, length & 0xFF, length >> 8, Instruction.STATUS))
+    head = HEADER + bytes((BROADCAST_ID, length & 0xFF, length >> 8, _STATUS))
     crc, pairs, out = crc16(head), _CRC_PAIRS, [head]
     for block in blocks:
         crc = crc16(block, crc)
@@ -419,12 +426,7 @@ class Decoder(StreamDecoder):
         while True:
             h = buf.find(HEADER, pos)
             if h < 0:
-                keep = len(buf)
-                for k in (3, 2, 1):  # a header may be arriving
-                    if buf.endswith(HEADER[:k]):
-                        keep -= k
-                        break
-                del buf[:keep]
+                del buf[:len(buf) - _header_begun(buf)]  # keep what may be a header arriving
                 return out
             state, packet_id, total = self._candidate(buf, h)
             if state == "short" and not final:
@@ -459,7 +461,7 @@ class Decoder(StreamDecoder):
     def _interpret(self, frame: bytes) -> Packet | Status | DecodeFault | None:
         packet_id = frame[4]
         raw = frame[_PREFIX:-2]
-        is_status = raw[0] == Instruction.STATUS
+        is_status = raw[0] == _STATUS
         if is_status != self.status:
             return None
         # Fast Sync/Bulk Read answers (ID 0xFE) are sent without stuffing.

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from rigbridge.firmware_profiles import ControlItem, Profile
 from rigbridge.sim.clock import SimClock
-from rigbridge.sim.control_table import ControlTable, Fault, ItemWrite
+from rigbridge.sim.control_table import OK, ControlTable, Fault, ItemWrite
 from rigbridge.sim.motion_profile import Move, ProfileType, plan_time_based, plan_velocity_based
 
 # e-Manual, Drive Mode(10): bit 0 reverse, bit 2 time-based profile.
@@ -93,6 +93,7 @@ class VirtualServo:
         self._slow_s = clock.now_s()  # when heat, overload and voltage were last stepped
         self._slow_due = True  # step them at the next update whatever the time
         self._mode_now: str | None = None  # cached operating mode, None = recompute
+        self._reversed_now: bool | None = None  # cached Drive Mode bit 0, like the mode
         self._speed_limit_now: float | None = None  # cached, like the mode
         self._homing = self.table.item("Homing Offset") if self.table.has("Homing Offset") else None
         self._hw_item = self.table.item("Hardware Error Status") if self.table.has("Hardware Error Status") else None
@@ -197,7 +198,7 @@ class VirtualServo:
         for w in writes:
             self._apply(w)
         self._dirty = True
-        return Fault.NONE
+        return OK
 
     def _checked_writes(self, address: int, data: bytes) -> list[ItemWrite] | Fault:
         """The items a write would store, every one checked, or the first fault (nothing stored)."""
@@ -208,13 +209,13 @@ class VirtualServo:
         if whole is not None:  # one item (a goal): what split_write would give, without its loop
             w = ItemWrite(whole[0], int.from_bytes(data, "little", signed=whole[1]))
             fault = self._check(w)
-            return [w] if fault is Fault.NONE else fault
+            return [w] if fault is OK else fault
         writes = self.table.split_write(address, data)
         if isinstance(writes, Fault):
             return writes
         for w in writes:
             fault = self._check(w)
-            if fault is not Fault.NONE:
+            if fault is not OK:
                 return fault
         return writes
 
@@ -248,7 +249,8 @@ class VirtualServo:
         servo_id, eeprom = self.id, bytes(self.table.data[:self.profile.eeprom_end])
         self.table.reset(eeprom=False)
         self.table.restore(0, eeprom)
-        self._mode_now, self._speed_limit_now, self._dirty, self._slow_due = None, None, True, True
+        self._mode_now, self._speed_limit_now, self._reversed_now = None, None, None
+        self._dirty, self._slow_due = True, True
         self.table.put("ID", servo_id)
         self._alarm_bits, self._shut_down, self._overloaded = 0, False, False
         self._move, self._hold, self._registered = None, None, None
@@ -262,7 +264,7 @@ class VirtualServo:
             return Fault.DATA_RANGE
         servo_id, baud = self.id, self.table.get("Baud Rate")
         self.table.reset(eeprom=True)
-        self._mode_now = self._speed_limit_now = None
+        self._mode_now = self._speed_limit_now = self._reversed_now = None
         if option in (0x01, 0x02):
             self.table.put("ID", servo_id)
         if option == 0x02:
@@ -333,7 +335,7 @@ class VirtualServo:
         was_mode = self._mode() if effect & MODE_ITEM else None
         self.table.put(w.item, w.value)
         if effect & EEPROM_ITEM:
-            self._mode_now = self._speed_limit_now = None
+            self._mode_now = self._speed_limit_now = self._reversed_now = None
         if effect & TORQUE_ITEM:
             self._hold = self._servo_position() if w.value else None
             self._move = None
@@ -462,7 +464,10 @@ class VirtualServo:
         return raw if not self._reversed() else (self.resolution - 1) - raw
 
     def _reversed(self) -> bool:
-        return self._drive_mode is not None and bool(self._v[self._drive_mode.name] & DRIVE_REVERSE)
+        """Drive Mode bit 0. Cached: only EEPROM writes and resets change it (a cycle asks a dozen times)."""
+        if self._reversed_now is None:
+            self._reversed_now = self._drive_mode is not None and bool(self._v[self._drive_mode.name] & DRIVE_REVERSE)
+        return self._reversed_now
 
     def _rebase_turns(self) -> None:
         """Reset the multi-turn count: Present Position back into one turn."""

@@ -178,6 +178,25 @@ def test_reverse_drive_mode_counts_the_other_way(xl430):
     assert p.read4ByteTxRx(port, 1, PRESENT_POSITION)[0] == reversed_reading - 100
 
 
+def test_the_count_follows_each_drive_mode_write_and_a_factory_reset(xl430):
+    """The servo keeps its direction between writes (a cycle asks for it a dozen times): each
+    change of Drive Mode bit 0, and a factory reset to forward, turns the count at once."""
+    p, port, servo = xl430.p2, xl430.port, xl430.servo(1)
+
+    def counts_up() -> bool:
+        servo.move_by_hand(1000)
+        before = p.read4ByteTxRx(port, 1, PRESENT_POSITION)[0]
+        servo.move_by_hand(1100)
+        return p.read4ByteTxRx(port, 1, PRESENT_POSITION)[0] - before == 100
+
+    assert counts_up()
+    for drive_mode, up in ((1, False), (0, True), (1, False)):
+        assert p.write1ByteTxRx(port, 1, DRIVE_MODE, drive_mode)[1] == 0
+        assert counts_up() is up
+    p.factoryReset(port, 1, 0x02)  # Drive Mode back to 0, ID and baud kept
+    assert counts_up()
+
+
 def test_velocity_mode_turns_at_goal_velocity(xl430):
     p, port, clock = xl430.p2, xl430.port, xl430.clock
     p.write1ByteTxRx(port, 1, OPERATING_MODE, 1)
