@@ -19,9 +19,7 @@ from rigbridge.errors import FileFormatError
 @contextmanager
 def replacing(path: str | Path) -> Iterator[Path]:
     """A temporary path beside ``path`` (same suffix) to write; renamed over ``path`` on success."""
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise FileFormatError(path, None, None, f"cannot write the file: no folder {str(path.parent)!r}")
+    path = check_writable(path)
     try:
         mode = path.stat().st_mode & 0o7777
     except FileNotFoundError:
@@ -39,6 +37,17 @@ def replacing(path: str | Path) -> Iterator[Path]:
         tmp.unlink(missing_ok=True)
         raise
     _fsync_folder(path.parent)  # the rename survives a power cut only once the folder is synced
+
+
+def check_writable(path: str | Path) -> Path:
+    """``path`` as a Path, if a file can be written there: its folder exists and it is not a
+    folder itself; else FileFormatError. Cheap: a command checks its outputs before it starts."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise FileFormatError(path, None, None, f"cannot write the file: no folder {str(path.parent)!r}")
+    if path.is_dir():
+        raise FileFormatError(path, None, None, "cannot write the file: that is a folder")
+    return path
 
 
 def write_atomic(path: str | Path, data: bytes) -> None:

@@ -1,7 +1,8 @@
 """The ``rigbridge`` command: one sub-command a module, all sharing one error policy.
 
 Exit status: 0 success; 1 the command ran but found something to report (a posture outside
-its limits); 2 bad input (a broken file, an unknown Dof, a malformed argument).
+its limits); 2 bad input (a broken file, an unknown Dof, a malformed argument); 130 stopped by
+Ctrl-C or SIGTERM.
 """
 
 from __future__ import annotations
@@ -28,12 +29,13 @@ from rigbridge.cli import (
     sim,
     validate,
 )
+from rigbridge.cli.rigopt import sigterm_as_interrupt
 from rigbridge.errors import RigbridgeError, RigbridgeWarning
 
 COMMANDS = (validate, pose, play, demo, preview, scan, servo, sim, calibrate, import_osim, import_motion, serve, rigs,
             chart)
 
-EXIT_OK, EXIT_REPORTED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_REPORTED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 _python_showwarning = warnings.showwarning
 
 
@@ -61,13 +63,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.showwarning = show_warning
     args = build_parser().parse_args(argv)
     try:
-        return args.run(args)
+        # SIGTERM stops any command as Ctrl-C does: a file being written is left as it was (the
+        # temporary beside it removed), a rig stops by its policy.
+        with sigterm_as_interrupt():
+            return args.run(args)
     except RigbridgeError as e:
         # One line, so that scripts and editors can take it apart.
         print(f"rigbridge: error: {e}".replace("\n", " "), file=sys.stderr)
         return EXIT_BAD_INPUT
     except BrokenPipeError:  # `rigbridge demo | head`
         return EXIT_OK
+    except KeyboardInterrupt:
+        print("rigbridge: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -70,6 +70,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     body = load_body(data.path("knee"))
     motion = _motion(args, body)
+    if not args.no_pictures and Path(args.pictures).exists() and not Path(args.pictures).is_dir():
+        raise RigbridgeError(f"--pictures {args.pictures}: that is a file, not a folder for the pictures")
     if args.bus is not None:
         if not str(args.bus).startswith(REMOTE):
             raise RigbridgeError(f"rigbridge demo runs on the bundled virtual knee, or with --bus {REMOTE}LAB/RIG on "

@@ -10,6 +10,7 @@ from pathlib import Path
 from rigbridge import data
 from rigbridge.cli.bodyopt import add_body
 from rigbridge.cli.motionopt import add_storage_options, check_lines, import_storage, is_storage, mapping_lines
+from rigbridge.cli.rigopt import positive_float
 from rigbridge.errors import RigbridgeError
 from rigbridge.formats import load_body, save_motion
 from rigbridge.rig.rig import DEFAULT_RATE_HZ
@@ -48,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("file", help="the OpenSim storage file (.mot, .sto)")
     add_body(p, "--body", required=True)
     p.add_argument("-o", "--output", required=True, metavar="MOTION.xml", help="the motion file to write")
-    p.add_argument("--rate", type=float, default=DEFAULT_RATE_HZ, metavar="HZ",
+    p.add_argument("--rate", type=positive_float, default=DEFAULT_RATE_HZ, metavar="HZ",
                    help=f"the control rate the speed check assumes, as play's (default {DEFAULT_RATE_HZ:g})")
     add_storage_options(p, speed=True)
     p.set_defaults(run=run)

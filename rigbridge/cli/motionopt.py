@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from rigbridge import data
-from rigbridge.cli.rigopt import positive_float
+from rigbridge.cli.rigopt import finite_float, positive_float
 from rigbridge.errors import RigbridgeError
 from rigbridge.formats import load_motion
 from rigbridge.formats.storage import load_storage
@@ -38,8 +38,9 @@ def add_storage_options(p: argparse.ArgumentParser, *, speed: bool = False) -> N
     g.add_argument("--map", action="append", default=[], type=_coordinate_map, metavar="COORD=DOF[:SCALE]",
                    help="the file's coordinate COORD sets Dof DOF, times SCALE (default 1), in the file's units; "
                    "repeat for several; overrides what an imported body's sources say")
-    g.add_argument("--start", type=float, default=None, metavar="S", help="begin at this time of the file (seconds)")
-    g.add_argument("--end", type=float, default=None, metavar="S", help="end at this time of the file (seconds)")
+    g.add_argument("--start", type=finite_float, default=None, metavar="S",
+                   help="begin at this time of the file (seconds)")
+    g.add_argument("--end", type=finite_float, default=None, metavar="S", help="end at this time of the file (seconds)")
     g.add_argument("--resample", type=positive_float, default=None, metavar="HZ",
                    help="samples at this rate (linear interpolation) instead of the file's own")
     g.add_argument("--tolerance", type=_tolerance, default=None, metavar="T",

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from rigbridge import data
+from rigbridge.atomic import check_writable
 from rigbridge.cli.bodyopt import add_body
 from rigbridge.cli.motionopt import add_storage_options, check_lines, is_storage, load_any_motion
 from rigbridge.cli.progress import Progress
@@ -68,6 +69,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     body = load_body(data.resolve(args.body, "body"))
     motion = load_any_motion(args, body, args.motion)
+    if args.record is not None:
+        check_writable(args.record)  # before anything moves, not after the rig is open
     if is_storage(args.motion):  # a recording was never looked at: say what the guard will do
         for line in check_lines(motion, body, args.rate, args.speed):  # as rig.play will pace it
             print(line)

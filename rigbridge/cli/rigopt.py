@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import signal
 import sys
 from collections.abc import Iterator
@@ -63,11 +64,20 @@ def add_zenoh_options(p: argparse.ArgumentParser, *, listen: bool = False) -> No
                    help="a Zenoh configuration (TLS, access control, scouting): replaces the defaults")
 
 
-def positive_float(text: str) -> float:
+def finite_float(text: str) -> float:
+    """A number that is one (not nan, not infinite)."""
     try:
         value = float(text)
     except ValueError:
-        value = float("nan")
+        value = math.nan
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """A rate, a speed, a time: a number above 0 that is finite (an infinite rate has no period)."""
+    value = finite_float(text)
     if not value > 0:
         raise argparse.ArgumentTypeError(f"{text!r} is not a positive number")
     return value

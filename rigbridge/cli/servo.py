@@ -53,7 +53,7 @@ def run_read(args: argparse.Namespace) -> int:
 
 def run_write(args: argparse.Namespace) -> int:
     with open_from_args(args) as bus:
-        bus.write(args.item, args.id, args.value if args.physical else int(args.value), physical=args.physical)
+        bus.write(args.item, args.id, args.value, physical=args.physical)  # a fraction of a raw value is refused
         print(f"servo {args.id}: {args.item} = {args.value:g}")
     return 0
 

@@ -166,13 +166,17 @@ class _BodyReader:
         mesh = element.get("mesh")
         if mesh is not None:  # the file says where, relative to itself; the model keeps it absolute
             mesh = str((self.src.path.parent / mesh).resolve())
+        size_mm = _vector(self.src, element, "size_mm", (10.0, 10.0, 10.0))
+        if not all(s > 0 for s in size_mm):
+            raise self.src.error(element, f"size_mm {' '.join(f'{s:g}' for s in size_mm)}: a shape's length, width "
+                                 "and depth must each be above 0", "size_mm")
         mesh_scale = _vector(self.src, element, "mesh_scale", (1.0, 1.0, 1.0))
         if 0.0 in mesh_scale:  # a negative factor mirrors the mesh; a zero one flattens it
             raise self.src.error(element, f"mesh_scale {' '.join(f'{f:g}' for f in mesh_scale)} has a zero factor, "
                                  "which flattens the mesh (a negative one mirrors it)", "mesh_scale")
         return GraphicObject(
             self.src.required_attribute(element, "name"), element.get("shape"), mesh,
-            size_mm=_vector(self.src, element, "size_mm", (10.0, 10.0, 10.0)),
+            size_mm=size_mm,
             translation_mm=_vector(self.src, placement, "translation_mm"),
             rotation_deg=_vector(self.src, placement, "rotation_deg"),
             mesh_scale=mesh_scale,

@@ -99,8 +99,8 @@ class Guard:
 
     def set_rate(self, rate_hz: float) -> None:
         """Another control rate: every later ``step`` is one tick of ``1 / rate_hz`` seconds."""
-        if not rate_hz > 0:
-            raise ValueError(f"rate_hz must be positive, not {rate_hz}")
+        if not (rate_hz > 0 and math.isfinite(rate_hz)):
+            raise ValueError(f"rate_hz must be a positive finite number, not {rate_hz}")
         self.dt_s = 1.0 / rate_hz
         self._version += 1
 
@@ -213,6 +213,8 @@ class Guard:
         names = self.body.dof_names
         for i in np.flatnonzero(~asked.within_limits[0]).tolist():
             lo, hi, v = asked.lower[0, i], asked.upper[0, i], asked.values[0, i]
+            if v != v:  # NaN is outside every range, and every clamp and pace would keep it
+                raise GuardError(self._not_a_number(names[i]))
             if lo > hi:
                 message = f"{names[i]} has no feasible range at this posture (effective min {lo:g} > max {hi:g})"
                 if self.strict:
@@ -358,6 +360,8 @@ class Guard:
                     self._note(t_s, names[i], values[i], float(servo.to_value(owned)), SERVO_LIMIT,
                                f"servo {servo.servo_id}'s limits {own[0]}..{own[1]}")
                 bounded = owned
+            if bounded != bounded:
+                raise GuardError(self._not_a_number(names[i]))
             lowest, highest = self._allowed_ticks[servo.servo_id]
             goals[servo.servo_id] = min(max(round(bounded), lowest), highest)
         sent = self._round_inwards(goals, values)
@@ -367,6 +371,10 @@ class Guard:
         velocity = (values - previous) / self.dt_s if previous is not None else np.zeros_like(values)
         return Command(t_s, goals, sent, asked, tuple(self._pending), self._version, values.tolist(),
                        velocity.tolist(), None if target is None else target.tolist())
+
+    @staticmethod
+    def _not_a_number(dof: str) -> str:
+        return f"{dof}: the value asked for is not a number (NaN): nothing is sent"
 
     def _allowed_range(self, servo: ServoMap, own: tuple[int, int] | None) -> tuple[int, int]:
         """The whole ticks a goal of this servo may take: inside the calibrated range and the

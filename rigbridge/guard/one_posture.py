@@ -102,6 +102,8 @@ class OnePostureLane:
         guard, names = self.guard, self.names
         for i in outside:
             lo, hi, v = lower[i], upper[i], values[i]
+            if v != v:  # NaN is outside every range, and every clamp and pace would keep it
+                raise GuardError(guard._not_a_number(names[i]))
             if lo > hi:
                 message = f"{names[i]} has no feasible range at this posture (effective min {lo:g} > max {hi:g})"
                 if guard.strict:
@@ -245,6 +247,8 @@ class OnePostureLane:
                     guard._note(t_s, names[i], values[i], to_value(owned), SERVO_LIMIT,
                                 f"servo {sid}'s limits {own[0]}..{own[1]}")
                 bounded = owned
+            if bounded != bounded:
+                raise GuardError(guard._not_a_number(names[i]))
             goal = round(bounded)
             goals[sid] = lowest if goal < lowest else highest if goal > highest else goal
         return goals, self._round_inwards(goals, values)

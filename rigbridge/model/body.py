@@ -323,6 +323,8 @@ class Posture:
 
     def set_value(self, name: str, value: float) -> Posture:
         i = self._independent(name)
+        if not math.isfinite(value):  # NaN would pass every limit test unnoticed, inf every clamp
+            raise PostureError(f"value of {name!r} must be a finite number, got {value}")
         self._requests[i], self._by_param[i] = float(value), False
         self._resolved = None
         return self

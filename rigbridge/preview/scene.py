@@ -35,7 +35,7 @@ from rigbridge.model.dof import CurveInput
 from rigbridge.preview.framing import CONTEXT, Ground, Selection, Subject, select
 from rigbridge.preview.mesh import Mesh
 from rigbridge.preview.meshfile import load_mesh
-from rigbridge.preview.shapes import shape_mesh
+from rigbridge.preview.shapes import SHAPES, shape_mesh
 
 RGBA = tuple[float, float, float, float]
 BONE: RGBA = (0.91, 0.87, 0.76, 1.0)
@@ -170,7 +170,11 @@ class Scene:
         # Left limbs and lateral menisci are the mirror images of the shapes' right/medial ones.
         left = joint_name.endswith(("_l", "_left")) or graphic.name.endswith(("_l", "_left"))
         mirror = left != ("lateral" in graphic.name)
-        return shape_mesh(graphic.shape or "box", graphic.size_mm, mirror=mirror, detail=detail)
+        shape = graphic.shape or "box"
+        if shape not in SHAPES:  # a body file may name a shape this version does not draw
+            _warn_shape(f"{joint_name}.{graphic.name}", shape)
+            shape = "box"
+        return shape_mesh(shape, graphic.size_mm, mirror=mirror, detail=detail)
 
     def pick_id(self, name: str) -> int:
         return self.names.index(name) + 1
@@ -339,10 +343,11 @@ class _ArcDrawer:
 
 class MeshFallbackWarning(RigbridgeWarning):
     """A mesh file could not be read: its graphic's shape is drawn in its place, or, without
-    one, the graphic is left out."""
+    one, the graphic is left out; or a shape has no built-in mesh: a box is drawn."""
 
 
 _warned_meshes: set[str] = set()  # files already reported: one message a file a process
+_warned_shapes: set[str] = set()  # shape names already reported, likewise
 
 
 def _warn_sketch(path: Path, shape: str | None, error: FileFormatError) -> None:
@@ -352,6 +357,14 @@ def _warn_sketch(path: Path, shape: str | None, error: FileFormatError) -> None:
     _warned_meshes.add(key)
     instead = f"drawing the {shape!r} sketch in place of" if shape else "leaving out (it has no sketch)"
     warnings.warn(f"{instead} the mesh {error}", MeshFallbackWarning, stacklevel=3)
+
+
+def _warn_shape(key: str, shape: str) -> None:
+    if shape in _warned_shapes:
+        return
+    _warned_shapes.add(shape)
+    warnings.warn(f"{key}: no built-in shape {shape!r}: drawing a box in its place (the shapes: "
+                  f"{', '.join(SHAPES)})", MeshFallbackWarning, stacklevel=3)
 
 
 def _scaled(mesh: Mesh, scale) -> Mesh:

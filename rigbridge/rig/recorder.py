@@ -15,6 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from rigbridge.atomic import check_writable
+from rigbridge.errors import FileFormatError
+
 
 def columns(dof_names: tuple[str, ...]) -> list[str]:
     return ["t_s"] + [f"{name}.{what}" for name in dof_names for what in ("asked", "sent", "measured")]
@@ -28,8 +31,11 @@ class Recorder:
     """Context manager; ``row`` writes and flushes one tick."""
 
     def __init__(self, path: str | Path, dof_names: tuple[str, ...]):
-        self.path = Path(path)
-        self._file = self.path.open("w", newline="", encoding="utf-8")
+        self.path = check_writable(path)
+        try:
+            self._file = self.path.open("w", newline="", encoding="utf-8")
+        except OSError as e:  # no permission, a full disk
+            raise FileFormatError(self.path, None, None, f"cannot record to the file: {e.strerror}") from None
         self._writer = csv.writer(self._file)
         self._writer.writerow(columns(dof_names))
         self._file.flush()

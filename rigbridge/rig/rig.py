@@ -168,8 +168,8 @@ class Rig:
             raise ValueError(f"stop_policy must be one of {STOP_POLICIES}, not {stop_policy!r}")
         if watchdog_policy not in WATCHDOG_POLICIES:
             raise ValueError(f"watchdog_policy must be one of {WATCHDOG_POLICIES}, not {watchdog_policy!r}")
-        if not rate_hz > 0:
-            raise ValueError(f"rate_hz must be positive, not {rate_hz}")
+        if not (rate_hz > 0 and math.isfinite(rate_hz)):
+            raise ValueError(f"rate_hz must be a positive finite number, not {rate_hz}")
         check_calibration(calibration, body)
         clock = clock or SystemClock()
         if clock.steps_virtual_time and not bus.is_virtual:

@@ -9,6 +9,7 @@ not give.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 
@@ -48,8 +49,8 @@ class Registers:
         link = self.link
         with link.lock:
             link.check_open()
-            link.counters["sent"] += 1
             with link.sdk("PING", servo_id):
+                link.counters["sent"] += 1
                 model_number, result, error = link.packets.ping(link.port, servo_id)
             if result != COMM_SUCCESS:
                 return None
@@ -105,16 +106,17 @@ class Registers:
     def write(self, name: str, servo_id: int, value: float, *, physical: bool = False) -> None:
         """One register. A servo set to a Status Return Level below 2 is not waited for."""
         item = self.item(name, servo_id)
-        data = self.encode(item, round(value / item.scale) if physical else int(value), servo_id)
+        raw = self._raw(item, value, servo_id, physical)
+        data = self.encode(item, raw, servo_id)
         if name == "Status Return Level":
-            level = int(value)
+            level = raw
             self.return_levels.pop(servo_id, None)
             silent = level < 2  # it applies the new level before it would answer
         else:
             silent = self.return_levels.get(servo_id, 2) < 2
         what = f"WRITE {name}"
-        if item.name == "ID" and int(value) != servo_id:
-            self._change_id(servo_id, int(value), item, data)
+        if item.name == "ID" and raw != servo_id:
+            self._change_id(servo_id, raw, item, data)
             return
         link = self.link
         if silent:
@@ -151,6 +153,17 @@ class Registers:
         if old in self.return_levels:
             self.return_levels[new] = self.return_levels.pop(old)
         self._profiles_changed()
+
+    @staticmethod
+    def _raw(item: ControlItem, value: float, servo_id: int, physical: bool) -> int:
+        """The register's whole number for ``value`` (in the item's unit if ``physical``): a raw
+        value with a fraction, NaN or an infinity is refused, never truncated."""
+        raw = value / item.scale if physical else value
+        if not math.isfinite(raw) or (not physical and raw != int(raw)):
+            kind = "a finite number" if physical else "a whole number of its raw unit"
+            raise ServoRangeError(f"servo {servo_id}: {item.name} = {value} is not {kind} (not sent)", servo_id,
+                                  f"WRITE {item.name}", 4, "Data Range Error")
+        return round(raw) if physical else int(raw)
 
     def encode(self, item: ControlItem, value: int, servo_id: int) -> list[int]:
         """The bytes to send; a value that does not fit is refused here, naming the servo."""

@@ -45,6 +45,19 @@ P1_ALARMS = {0x01: "Input Voltage Error", 0x04: "Overheating Error", 0x20: "Over
 SdkCall = Callable[[], tuple[Any, ...]]
 
 
+# The highest id one servo can have (e-Manual: Protocol 2.0 IDs 0 to 252, 253 reserved; Protocol
+# 1.0 IDs 0 to 253); 254 (0xFE) is the broadcast id, which every servo on the bus obeys.
+MAX_ID = {1: 253, 2: 252}
+BROADCAST = 0xFE
+
+
+def _not_one_servo(servo_id: int, protocol: int) -> str:
+    if servo_id == BROADCAST:
+        return (f"servo id {BROADCAST} is the broadcast id: every servo on the bus would act on it; "
+                "name one servo")
+    return f"servo id {servo_id} is not one a servo can have: Protocol {protocol}.0 ids are 0 to {MAX_ID[protocol]}"
+
+
 class _SdkGuard:
     """Around every SDK call: the port's ``is_using`` flag is reset whatever happens (the SDK
     leaves it set after an exception, and every later call would get "port busy"), and a port
@@ -57,7 +70,9 @@ class _SdkGuard:
         self.link, self.what, self.servo_id = link, what, servo_id
 
     def __enter__(self) -> None:
-        return None
+        servo_id = self.servo_id
+        if servo_id is not None and not 0 <= servo_id <= MAX_ID[self.link.protocol]:
+            raise BusError(_not_one_servo(servo_id, self.link.protocol), servo_id, self.what)
 
     def __exit__(self, kind: type[BaseException] | None, error: BaseException | None, _tb: object) -> None:
         self.link.port.is_using = False
@@ -123,8 +138,8 @@ class Transactor:
         with self.lock:
             self.check_open()
             for attempt in range(retries + 1):
-                self.counters["sent"] += 1
-                with self.sdk(what, servo_id):
+                with self.sdk(what, servo_id):  # refuses an id no one servo has, before counting it sent
+                    self.counters["sent"] += 1
                     *values, result, error = call()
                 if result == COMM_SUCCESS:
                     self.check_status(what, servo_id, error)

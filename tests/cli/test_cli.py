@@ -84,6 +84,9 @@ def test_pose_out_of_range_is_reported_not_moved():
         (["knee", "femur_tibia.flex=3"], "no Dof 'femur_tibia.flex'"),
         (["knee", "femur_tibia.flexion"], "cannot read"),
         (["knee", "femur_tibia.flexion=p1.5"], "must lie in 0..1"),
+        (["knee", "femur_tibia.flexion=nan"], "value of 'femur_tibia.flexion' must be a finite number, got nan"),
+        (["knee", "femur_tibia.flexion=inf", "--bus", "sim:knee"],
+         "value of 'femur_tibia.flexion' must be a finite number, got inf"),
         (["nosuchbody"], "nosuchbody"),
     ],
 )
@@ -122,6 +125,52 @@ def test_servo_read_write_and_refusals_on_the_virtual_arm():
     assert refused.returncode == 2 and "Access Error" in refused.stderr
     missing = rigbridge("servo", "read", "9", "ID", "--bus", "sim:arm")
     assert missing.returncode == 2 and "servo 9 did not answer" in missing.stderr
+
+
+@pytest.mark.parametrize(("args", "fragment"), [
+    (["servo", "reboot", "254"], "servo id 254 is the broadcast id: every servo on the bus would act on it"),
+    (["servo", "torque", "300", "off"], "servo id 300 is not one a servo can have: Protocol 2.0 ids are 0 to 252"),
+    (["servo", "write", "1", "LED", "1.5"], "servo 1: LED = 1.5 is not a whole number of its raw unit (not sent)"),
+    (["servo", "write", "1", "Goal Position", "nan", "--physical"], "Goal Position = nan is not a finite number"),
+])
+def test_servo_bad_input_is_one_line_exit_2(args, fragment):
+    result = rigbridge(*args, "--bus", "sim:knee")
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+    assert fragment in result.stderr
+
+
+@pytest.mark.parametrize(("args", "fragment"), [
+    (["play", "knee", "knee_flexion_cycle", "--rate", "inf"], "argument --rate: 'inf' is not a finite number"),
+    (["play", "knee", "knee_flexion_cycle", "--speed", "nan"], "argument --speed: 'nan' is not a finite number"),
+    (["play", "knee", "knee_flexion_cycle", "--speed", "0"], "argument --speed: '0' is not a positive number"),
+    (["preview", "knee", "--motion", "knee_flexion_cycle", "--video", "v.mp4", "--fps", "inf"],
+     "argument --fps: 'inf' is not a finite number"),
+])
+def test_a_rate_speed_or_fps_must_be_positive_and_finite(args, fragment, tmp_path):
+    result = subprocess.run([sys.executable, "-m", "rigbridge", *args], capture_output=True, text=True, cwd=tmp_path)
+    assert result.returncode == 2 and fragment in result.stderr
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
+def test_an_output_that_cannot_be_written_is_refused_before_the_work(tmp_path):
+    """A folder where a file should go, a folder that is not there: one line, exit 2, and for a
+    rig, before it opens (before: a traceback, after the run or with the rig open)."""
+    folder, picture_file = tmp_path / "out", tmp_path / "knee.xml"
+    folder.mkdir()
+    picture_file.write_text("not a folder")
+    cases = [
+        (["preview", "knee", "--png", str(folder)], f"{folder}: cannot write the file: that is a folder"),
+        (["play", "knee", "knee_flexion_cycle", "--record", str(tmp_path / "nowhere" / "run.csv")],
+         f"cannot write the file: no folder {str(tmp_path / 'nowhere')!r}"),
+        (["play", "knee", "knee_flexion_cycle", "--record", str(folder)], "cannot write the file: that is a folder"),
+        (["demo", "--pictures", str(picture_file)], "that is a file, not a folder for the pictures"),
+    ]
+    for args, fragment in cases:
+        result = rigbridge(*args)
+        assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1, (args, result.stderr)
+        assert fragment in result.stderr
+        assert "playing" not in result.stdout and "rigbridge demo:" not in result.stdout  # nothing ran
+    assert [p.name for p in folder.iterdir()] == [] and picture_file.read_text() == "not a folder"
 
 
 def test_a_missing_port_is_one_clear_line():

@@ -84,6 +84,8 @@ CASES: dict[str, Case] = {
         Case(BODY, 6, 56, "Dof 'elbow.flexion': min 150 is greater than max 0"),
     "body_axis_zero_length.xml":
         Case(BODY, 6, 43, "Dof 'elbow.flexion': its axis (0.0, 0.0, 0.0) has zero length"),
+    "body_size_not_positive.xml":
+        Case(BODY, 5, 41, "size_mm -400 0 80: a shape's length, width and depth must each be above 0"),
     "body_mesh_scale_zero.xml":
         Case(BODY, 5, 60, "mesh_scale 1000 0 1000 has a zero factor, which flattens the mesh"),
     "body_comfort_outside_range.xml":

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rigbridge.errors import LimitError
+from rigbridge.errors import GuardError, LimitError
 from rigbridge.guard import ACCELERATION, CALIBRATED, LIMIT, PATH, SERVO_LIMIT, VELOCITY, Guard
 
 RATE_HZ = 100.0
@@ -211,3 +211,29 @@ def test_a_whole_motion_is_checked_against_the_limits_in_one_pass(arm):
         for name in ("wrist.flexion", "wrist.abduction"):
             posture.set_value(name, check.asked[k, arm.dof_index(name)])
         assert check.given[k, abduction] == pytest.approx(posture.limits("wrist.abduction")[0])
+
+
+@pytest.mark.parametrize("lane", [True, False], ids=["one posture", "batch"])
+@pytest.mark.parametrize("body_name, dof", [("arm", "elbow.flexion"), ("knee", "femur_tibia.flexion")])
+@pytest.mark.parametrize("by_param", [False, True], ids=["value", "parameter"])
+def test_a_request_of_nan_is_refused_naming_the_dof(request, lane, body_name, dof, by_param):
+    """NaN passes every limit test (each comparison is False) and every clamp and pace keeps it:
+    on the arm it became the posture before, without a word; on the knee (no Modifier) it
+    reached the ticks, where it cannot be rounded. The guard refuses it instead."""
+    body, calibration = request.getfixturevalue(body_name), request.getfixturevalue(f"{body_name}_calibration")
+    guard = Guard(body, calibration, rate_hz=RATE_HZ)
+    guard.start(body.rest_values)
+    if not lane:
+        guard._lane = None
+    requests, flags = body.rest_values.copy(), np.zeros(len(body.dof_names), dtype=bool)
+    requests[body.dof_index(dof)], flags[body.dof_index(dof)] = np.nan, by_param
+    with pytest.raises(GuardError, match=rf"^{dof}: the value asked for is not a number \(NaN\): nothing is sent"):
+        guard.step(requests, flags)
+    requests[body.dof_index(dof)] = 0.5 if by_param else 30.0
+    assert guard.step(requests, flags).goals  # the guard still works
+
+
+@pytest.mark.parametrize("rate_hz", [0.0, -1.0, np.inf, np.nan])
+def test_a_rate_must_be_positive_and_finite(arm, arm_calibration, rate_hz):
+    with pytest.raises(ValueError, match="rate_hz must be a positive finite number"):
+        Guard(arm, arm_calibration, rate_hz=rate_hz)

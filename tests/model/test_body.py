@@ -107,6 +107,18 @@ def test_unknown_dof_names_are_posture_errors_naming_the_alternatives():
         posture.set_param("elbow.flexion", 1.5)
 
 
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
+def test_a_value_that_is_not_a_finite_number_is_refused(value):
+    """NaN would pass every limit test unnoticed, and an infinity would be clamped to a limit
+    and sent there: neither is a posture."""
+    posture = planar_arm().posture()
+    with pytest.raises(PostureError, match=f"value of 'elbow.flexion' must be a finite number, got {value}"):
+        posture.set_value("elbow.flexion", value)
+    with pytest.raises(PostureError, match="must lie in 0..1"):
+        posture.set_param("elbow.flexion", value)
+    assert posture.values.tolist() == planar_arm().rest_values.tolist()  # nothing was set
+
+
 def test_a_body_without_dofs_has_gims_for_one_posture_and_for_many():
     """A bone to look at and nothing to move (a preview of one mesh): its postures have no
     numbers, one or many of them (before: numpy could not reshape (k, 0) rows)."""

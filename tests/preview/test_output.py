@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -56,6 +58,24 @@ def test_a_video_is_written_whole_or_not_at_all(gl, knee, tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         render_video(Trajectory(motion, knee), tmp_path / "knee.gif", fps=5, size=(64, 64), progress=interrupt)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sigterm_while_a_video_is_written_leaves_no_file_and_exits_130(gl, tmp_path):
+    """SIGTERM (a `timeout`, a service stopping) is handled as Ctrl-C: the temporary beside the
+    video is removed and the command says it was interrupted (before: a stray hidden file)."""
+    out = tmp_path / "knee.gif"
+    process = subprocess.Popen([*RIGBRIDGE, "preview", "knee", "--motion", "knee_flexion_cycle", "--video", str(out),
+                                "--fps", "200", "--size", "64x64"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    deadline = time.monotonic() + 60
+    while not list(tmp_path.iterdir()) and time.monotonic() < deadline:  # the temporary is being written
+        time.sleep(0.02)
+    assert list(tmp_path.iterdir()), "no temporary appeared"
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "rigbridge: interrupted"
     assert list(tmp_path.iterdir()) == []
 
 

@@ -22,7 +22,7 @@ from rigbridge.preview.framing import Subject
 from rigbridge.preview.mesh import signed_volume
 from rigbridge.preview.meshfile import load_mesh
 from rigbridge.preview.scene import MeshFallbackWarning
-from rigbridge.preview.shapes import shape_mesh
+from rigbridge.preview.shapes import SHAPES, shape_mesh
 
 GEOMETRY = Path(__file__).resolve().parents[2].parent / "shared" / "reference" / "opensim" / "geometry"
 REFERENCE_MESHES = sorted(GEOMETRY.glob("*.vtp"))
@@ -323,3 +323,18 @@ def test_without_a_shape_an_unreadable_mesh_is_left_out_saying_so_once(tmp_path)
     assert "not well-formed XML" in messages[0]
     assert list(scene.meshes) == ["base.tibia"] and list(scene.selection.roles) == ["base.tibia"]
     assert [item.mesh for item in scene.frame(np.zeros(0)).items] == ["base.tibia"]
+
+
+def test_a_shape_with_no_built_in_mesh_is_drawn_as_a_box_saying_so_once():
+    """A body file may name a shape this version does not draw (before: the preview stopped with a
+    ValueError after ``validate`` had passed the file)."""
+    graphic = GraphicObject("blob", shape="blob", size_mm=(100.0, 20.0, 30.0))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        first, second = Scene(_body(graphic)), Scene(_body(graphic))
+    messages = [str(w.message) for w in caught if issubclass(w.category, MeshFallbackWarning)]
+    assert messages == ["base.blob: no built-in shape 'blob': drawing a box in its place (the shapes: "
+                        + ", ".join(SHAPES) + ")"]
+    box = shape_mesh("box", (100.0, 20.0, 30.0))
+    for scene in (first, second):
+        assert np.allclose(scene.meshes["base.blob"].positions, box.positions)

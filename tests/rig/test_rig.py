@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -185,3 +186,13 @@ def test_the_system_clock_wakes_on_time():
         start = clock.now_s()
         clock.sleep(wait)
         assert clock.now_s() - start >= wait  # never early: a tick never starts before its deadline
+
+
+@pytest.mark.parametrize("rate_hz", [0.0, -10.0, math.inf, math.nan])
+def test_a_control_rate_must_be_positive_and_finite(rate_hz):
+    """An infinite rate has no period: the schedule would divide by it."""
+    from rigbridge.rig.clock import SystemClock
+    from rigbridge.rig.ticker import Ticker
+
+    with pytest.raises(ValueError, match="rate_hz must be a positive finite number"):
+        Ticker(SystemClock(), rate_hz)

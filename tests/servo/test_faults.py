@@ -8,11 +8,20 @@ They run through every transport, like the contract suite.
 from __future__ import annotations
 
 import logging
+import math
 
 import pytest
 import serial
 
-from rigbridge.errors import CorruptReply, HardwareError, PortError, ServoAccessError, ServoTimeout
+from rigbridge.errors import (
+    BusError,
+    CorruptReply,
+    HardwareError,
+    PortError,
+    ServoAccessError,
+    ServoRangeError,
+    ServoTimeout,
+)
 
 from .rigs import REBOOT, instructions, settle
 
@@ -172,3 +181,41 @@ def test_a_port_failure_in_a_sync_write_names_the_write(knee, monkeypatch):
     with pytest.raises(PortError, match=r": the port failed during SYNC WRITE Goal Position: write failed"):
         knee.sync_write("Goal Position", {1: 2048, 2: 2048})
     assert knee.port.is_using is False
+
+
+@pytest.mark.parametrize("servo_id, says", [
+    (254, "servo id 254 is the broadcast id: every servo on the bus would act on it; name one servo"),
+    (253, "servo id 253 is not one a servo can have: Protocol 2.0 ids are 0 to 252"),
+    (300, "servo id 300 is not one a servo can have: Protocol 2.0 ids are 0 to 252"),
+    (-1, "servo id -1 is not one a servo can have: Protocol 2.0 ids are 0 to 252"),
+])
+def test_an_id_no_one_servo_has_is_refused_before_anything_is_sent(knee, servo_id, says):
+    """A REBOOT to 254 would restart every servo on the bus (torque off on all of them): the
+    bus refuses the id itself, for every call that addresses one servo."""
+    for servo in knee.virtual.servos:
+        servo.table.put("Torque Enable", 1)
+    heard, sent = len(knee.virtual.log), knee.counters["sent"]
+    calls = (lambda: knee.reboot(servo_id), lambda: knee.torque(servo_id, False), lambda: knee.ping(servo_id),
+             lambda: knee.read("Present Position", servo_id), lambda: knee.write("LED", servo_id, 1))
+    for call in calls:
+        with pytest.raises(BusError) as caught:
+            call()
+        assert str(caught.value) == says and caught.value.servo_id == servo_id
+    assert (len(knee.virtual.log), knee.counters["sent"]) == (heard, sent)
+    assert all(servo.torque_on for servo in knee.virtual.servos)
+
+
+@pytest.mark.parametrize("value, physical, says", [
+    (1.5, False, "servo 1: LED = 1.5 is not a whole number of its raw unit (not sent)"),
+    (math.nan, False, "servo 1: LED = nan is not a whole number of its raw unit (not sent)"),
+    (math.inf, True, "servo 1: LED = inf is not a finite number (not sent)"),
+])
+def test_a_raw_value_with_a_fraction_or_none_at_all_is_refused_not_truncated(knee, value, physical, says):
+    knee.ping(1)  # learn the profile first: what follows must send nothing
+    heard = len(knee.virtual.log)
+    with pytest.raises(ServoRangeError) as caught:
+        knee.write("LED", 1, value, physical=physical)
+    assert str(caught.value) == says
+    assert len(knee.virtual.log) == heard
+    knee.write("LED", 1, 1.0)  # a whole number given as a float is one
+    assert knee.read("LED", 1) == 1
