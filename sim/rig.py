@@ -15,6 +15,7 @@ Format in docs/rig-format.md. A rig file is TOML::
 
 from __future__ import annotations
 
+import math
 import sys
 from dataclasses import dataclass, field, fields
 from importlib import resources
@@ -97,13 +98,24 @@ def _parse(path: Path, data: dict) -> VirtualRig:
     def fail(message: str) -> RigFileError:
         return RigFileError(f"{path}: {message}")
 
+    def number(value: object, what: str) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise fail(f"{what} must be a finite number, not {value!r}")
+        return float(value)
+
+    def whole(value: object, what: str) -> int:
+        n = number(value, what)
+        if n != int(n):
+            raise fail(f"{what} must be a whole number, not {value!r}")
+        return int(n)
+
     version = str(data.get("format_version", ""))
     if not version or not version.split(".")[0].isdigit():
         raise fail('needs format_version = "1.0"')
     if int(version.split(".")[0]) > FORMAT_MAJOR:
         raise fail(f"format_version {version} is newer than this rigbridge reads (1.x)")
     bus = data.get("bus", {})
-    default_baud = int(bus.get("baud", 57600))
+    default_baud = whole(bus.get("baud", 57600), "[bus] baud")
     servos = []
     seen: set[tuple[int, int]] = set()
     known_faults = {f.name for f in fields(Faults)}
@@ -116,25 +128,32 @@ def _parse(path: Path, data: dict) -> VirtualRig:
             profile = load_profile(entry["model"])
         except UnknownModelError as e:
             raise fail(f"{where}: {e}") from None
-        servo_id = int(entry["id"])
+        servo_id = whole(entry["id"], f"{where}: id")
         if not 0 <= servo_id <= 252:
             raise fail(f"{where}: id {servo_id} is outside 0..252")
         if (servo_id, profile.protocol) in seen:
             raise fail(f"{where}: a second servo with id {servo_id}")
         seen.add((servo_id, profile.protocol))
-        baud = int(entry.get("baud", default_baud))
+        baud = whole(entry.get("baud", default_baud), f"{where}: baud")
         if baud not in profile.baud_rates.values():
             raise fail(f"{where}: {profile.name} cannot talk at {baud} baud")
         stops = entry.get("stops_ticks")
-        if stops is not None and (len(stops) != 2 or stops[0] > stops[1]):
-            raise fail(f"{where}: stops_ticks must be [low, high]")
+        if stops is not None:
+            if not isinstance(stops, list) or len(stops) != 2:
+                raise fail(f"{where}: stops_ticks must be [low, high]")
+            stops = [number(tick, f"{where}: stops_ticks") for tick in stops]
+            if stops[0] > stops[1]:
+                raise fail(f"{where}: stops_ticks must be [low, high]")
+        position = entry.get("position_ticks")
+        if position is not None:
+            position = number(position, f"{where}: position_ticks")
         faults = dict(entry.get("faults", {}))
         unknown = set(faults) - known_faults
         if unknown:
             raise fail(f"{where}: unknown fault {sorted(unknown)[0]!r}; known: {', '.join(sorted(known_faults))}")
-        servos.append(ServoSpec(profile.name, servo_id, baud, entry.get("label", ""),
-                                entry.get("position_ticks"), tuple(stops) if stops else None,
-                                float(entry.get("external_load", 0.0)), faults))
+        servos.append(ServoSpec(profile.name, servo_id, baud, entry.get("label", ""), position,
+                                tuple(stops) if stops else None,
+                                number(entry.get("external_load", 0.0), f"{where}: external_load"), faults))
     if not servos:
         raise fail("has no [[servo]]")
     return VirtualRig(data.get("name", path.stem), tuple(servos), bool(bus.get("wire_timing", False)),

@@ -57,6 +57,9 @@ def build_bus(args: argparse.Namespace) -> VirtualBus:
             rates = ", ".join(str(rate) for rate in sorted(profile.baud_rates.values()))
             raise _bad_input(f"--baud {args.baud}: {profile.name} talks at {rates}")
         for number in numbers:
+            if any(s.id == number and s.profile.protocol == profile.protocol for s in bus.servos):
+                # Both would answer every packet to that id at once: a collision no client can read.
+                raise _bad_input(f"--servo {text!r}: a second Protocol {profile.protocol}.0 servo with id {number}")
             bus.add(VirtualServo(profile, number, bus.clock, baud_bps=args.baud))
     return bus
 

@@ -124,6 +124,8 @@ def record_paths(csv_path: str, dof_x: str, dof_y: str) -> tuple[np.ndarray, np.
             rows = list(csv.reader(f))
     except OSError as e:
         raise FileFormatError(path, None, None, f"cannot read the recording: {e.strerror or e}") from None
+    except UnicodeDecodeError:
+        raise FileFormatError(path, None, None, "not a rigbridge recording: it is not UTF-8 text") from None
     if not rows or not rows[0] or rows[0][0] != "t_s":
         raise FileFormatError(path, 1, None, "not a rigbridge recording: its header does not start with t_s")
     header = rows[0]
@@ -138,9 +140,12 @@ def record_paths(csv_path: str, dof_x: str, dof_y: str) -> tuple[np.ndarray, np.
         for c, column in enumerate(columns):
             cell = row[column] if column < len(row) else ""
             try:
-                values[k, c] = float(cell) if cell else np.nan
+                value = float(cell) if cell else np.nan  # an empty cell: not measured
             except ValueError:
-                raise FileFormatError(path, k + 2, None, f"{header[column]} is not a number: {cell!r}") from None
+                value = np.inf  # refused below, as an infinity is
+            if np.isinf(value) or cell.strip().lower() == "nan":
+                raise FileFormatError(path, k + 2, None, f"{header[column]} is not a finite number: {cell!r}")
+            values[k, c] = value
     return values[:, :2], values[:, 2:]
 
 

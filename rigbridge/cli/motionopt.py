@@ -5,6 +5,7 @@ the check of a motion before anything moves (import-motion, play, demo)."""
 from __future__ import annotations
 
 import argparse
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -12,7 +13,7 @@ import numpy as np
 
 from rigbridge import data
 from rigbridge.cli.rigopt import finite_float, positive_float
-from rigbridge.errors import RigbridgeError
+from rigbridge.errors import RigbridgeError, RigbridgeWarning
 from rigbridge.formats import load_motion
 from rigbridge.formats.storage import load_storage
 from rigbridge.guard import check_motion
@@ -87,7 +88,12 @@ def load_any_motion(args: argparse.Namespace, body: Body, given: str, *, speed: 
     used = [f"--{o}" for o in STORAGE_OPTIONS if getattr(args, o, None) not in (None, [])]
     if used:
         raise RigbridgeError(f"{', '.join(used)} go with a recorded motion (.mot, .sto), not {given}")
-    return stretched(load_motion(data.resolve(given, "motion"), body), speed)
+    path = data.resolve(given, "motion")
+    motion = load_motion(path, body)
+    if motion.body != body.name:  # its Dofs are the body's (load_motion checked): the file names another
+        warnings.warn(f"{path}: a motion of body {motion.body!r} (its body attribute), played on {body.name!r}, "
+                      "whose Dofs it sets", RigbridgeWarning, stacklevel=2)
+    return stretched(motion, speed)
 
 
 def import_storage(args: argparse.Namespace, body: Body, path: Path, *, speed: float = 1.0,

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from rigbridge.cli.busopt import DEFAULT_BUS, add_bus_options, open_from_args
 from rigbridge.cli.progress import Progress
+from rigbridge.cli.rigopt import positive_int
 from rigbridge.errors import BusError
 from rigbridge.servo.bus import DEFAULT_BAUD, ServoBus, ServoInfo
 from rigbridge.servo.scanner import settable_bauds, standard_bauds
@@ -42,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_bus_options(p)
-    p.add_argument("--bauds", type=int, nargs="+", metavar="BPS",
+    p.add_argument("--bauds", type=positive_int, nargs="+", metavar="BPS",
                    help="scan these baud rates (default: --baud only if given, else every standard rate)")
     p.add_argument("--ids", default="0-252", help="ids to look for, e.g. 1-20 (default 0-252)")
     p.set_defaults(run=run)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from rigbridge.calibration.nominal import DEFAULT_MODEL
 from rigbridge.cli.bodyopt import add_body
+from rigbridge.errors import RigbridgeError
 
 EPILOG = """\
 examples:
@@ -57,6 +58,7 @@ def make_rig(args: argparse.Namespace) -> int:
     from rigbridge import data
     from rigbridge.atomic import write_atomic
     from rigbridge.calibration.nominal import nominal_calibration, virtual_rig_toml
+    from rigbridge.firmware_profiles import load_profile
     from rigbridge.formats import load_body
     from rigbridge.formats.calibration_xml import save_calibration
 
@@ -66,6 +68,9 @@ def make_rig(args: argparse.Namespace) -> int:
     prefix = Path(args.output) if args.output else Path(body.name) if bundled else body_path.with_suffix("")
     rig_path, calibration_path = Path(f"{prefix}.rig.toml"), Path(f"{prefix}.cal.xml")
     calibration = nominal_calibration(body, model=args.model, bus=f"sim:{rig_path}")
+    rates = load_profile(args.model).baud_rates.values()
+    if args.baud not in rates:  # the rig file would load nowhere
+        raise RigbridgeError(f"--baud {args.baud}: {args.model} talks at {', '.join(map(str, sorted(rates)))} baud")
     write_atomic(rig_path, virtual_rig_toml(calibration, body, baud=args.baud).encode())
     save_calibration(calibration, calibration_path)
     print(f"{rig_path}: virtual rig of {len(calibration.servos)} {args.model} for body {body.name!r}")

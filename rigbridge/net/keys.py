@@ -9,6 +9,13 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from rigbridge.errors import RigbridgeError
+
+
+class RigNameError(RigbridgeError, ValueError):
+    """A rig's name that is not LAB/RIG (a ValueError too, as it was before it had a class)."""
+
+
 PREFIX = "rigbridge"
 EVERY_RIG_ALIVE = f"{PREFIX}/*/*/alive"  # the liveliness tokens of every rig host
 _PART = re.compile(r"[A-Za-z0-9_-]+")
@@ -23,10 +30,10 @@ class RigKeys:
 
     @classmethod
     def of(cls, name: str) -> RigKeys:
-        """``LAB/RIG`` (letters, digits, ``-`` and ``_`` in each part), or ValueError saying why."""
+        """``LAB/RIG`` (letters, digits, ``-`` and ``_`` in each part), or RigNameError saying why."""
         parts = name.strip("/").split("/")
         if len(parts) != 2 or not all(_PART.fullmatch(p) for p in parts):
-            raise ValueError(f"a rig's name is LAB/RIG, two parts of letters, digits, - and _ (e.g. lab/knee), "
+            raise RigNameError(f"a rig's name is LAB/RIG, two parts of letters, digits, - and _ (e.g. lab/knee), "
                              f"not {name!r}")
         return cls(*parts)
 

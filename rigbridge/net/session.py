@@ -52,8 +52,12 @@ def session_config(*, listen: Sequence[str] = (), connect: Sequence[str] = (), c
     config.insert_json5("mode", json.dumps("peer"))
     config.insert_json5("scouting/multicast/enabled", "false")
     config.insert_json5("scouting/gossip/enabled", "false")
-    config.insert_json5("listen/endpoints", json.dumps(list(listen)))
-    config.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    for endpoints, key in ((listen, "listen/endpoints"), (connect, "connect/endpoints")):
+        try:
+            config.insert_json5(key, json.dumps(list(endpoints)))
+        except Exception:  # zenoh's own error type, its text full of its source paths
+            raise NetworkError(f"{key.split('/')[0]} {', '.join(endpoints)}: not a Zenoh endpoint: write "
+                               "PROTOCOL/ADDRESS, such as tcp/127.0.0.1:7447") from None
     config.insert_json5("transport/link/rx/max_message_size", str(MAX_RECEIVED_BYTES))
     return config
 

@@ -36,6 +36,7 @@ import numpy as np
 from rigbridge.charts.envelope import matplotlib_available
 from rigbridge.charts.live import LiveChart, chart_pair
 from rigbridge.model import Body, Posture
+from rigbridge.preview.context import PreviewUnavailable
 from rigbridge.preview.framing import Subject, shoot
 from rigbridge.preview.output import save_png
 from rigbridge.preview.scene import LIMITS_ONLY, OVERLAYS, Overlays, Scene
@@ -50,6 +51,17 @@ CHART_WIDTH_PX = 420
 if TYPE_CHECKING:
     from rigbridge.rig import Rig
     from rigbridge.rig.stream import Streaming
+
+
+
+def _root_window() -> tk.Tk:
+    """Tk's main window, or PreviewUnavailable when there is no display to open it on."""
+    try:
+        return tk.Tk()
+    except tk.TclError as e:
+        raise PreviewUnavailable(f"--window needs a display ({e}): run it on a desktop, over ssh -X, or "
+                                 "under Xvfb (xvfb-run rigbridge preview ... --window); --png and --video need "
+                                 "none") from None
 
 
 class PreviewWindow:
@@ -78,7 +90,7 @@ class PreviewWindow:
         # Before the window opens: a chart of a Dof the body has not is an error, not half a window.
         self.chart = self._live_chart(chart_pair(body, focus) if chart == "auto" else chart)
         self._chart_redraw_pending = False
-        self.root = root or tk.Tk()
+        self.root = root or _root_window()
         self.root.title(f"rigbridge preview: {body.name}")
         self._build(overlays)
         self.redraw()

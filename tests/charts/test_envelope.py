@@ -207,6 +207,28 @@ def test_record_paths_read_the_asked_and_sent_columns(arm, recording):
         record_paths(str(path), "femur_tibia.flexion", FLEXION)
 
 
+@pytest.mark.parametrize("cell, says", [("nan", "'nan'"), ("inf", "'inf'"), ("-Infinity", "'-Infinity'"),
+                                         ("x", "'x'")])
+def test_a_recording_cell_that_is_no_finite_number_is_refused_at_its_line(recording, tmp_path, cell, says):
+    """An empty cell is a value nobody measured; a cell of NaN or an infinity is not a recording's
+    (before: matplotlib failed on the axis limits)."""
+    rows = recording[0].read_text().splitlines()
+    header = rows[0].split(",")
+    row = rows[3].split(",")
+    row[header.index(f"{ABDUCTION}.sent")] = cell
+    broken = tmp_path / "broken.csv"
+    broken.write_text("\n".join([*rows[:3], ",".join(row), *rows[4:]]) + "\n")
+    with pytest.raises(FileFormatError, match=rf":4: {ABDUCTION}.sent is not a finite number: {says}$"):
+        record_paths(str(broken), FLEXION, ABDUCTION)
+
+
+def test_a_recording_that_is_not_text_is_refused(tmp_path):
+    binary = tmp_path / "run.csv"
+    binary.write_bytes(b"t_s,\xff\xfe\x00\x01\n")
+    with pytest.raises(FileFormatError, match="not a rigbridge recording: it is not UTF-8 text"):
+        record_paths(str(binary), FLEXION, ABDUCTION)
+
+
 # ---- the picture and the command --------------------------------------------------------------
 
 def is_png(path) -> bool:

@@ -145,11 +145,27 @@ def test_servo_bad_input_is_one_line_exit_2(args, fragment):
     (["play", "knee", "knee_flexion_cycle", "--speed", "0"], "argument --speed: '0' is not a positive number"),
     (["preview", "knee", "--motion", "knee_flexion_cycle", "--video", "v.mp4", "--fps", "inf"],
      "argument --fps: 'inf' is not a finite number"),
+    (["scan", "--bauds", "0"], "argument --bauds: '0' is not a positive number"),
+    (["sim", "make-rig", "knee", "--baud", "12345"], "--baud 12345: XL430-W250-T talks at 9600, 57600, "),
 ])
 def test_a_rate_speed_or_fps_must_be_positive_and_finite(args, fragment, tmp_path):
     result = subprocess.run([sys.executable, "-m", "rigbridge", *args], capture_output=True, text=True, cwd=tmp_path)
     assert result.returncode == 2 and fragment in result.stderr
     assert not list(tmp_path.iterdir())  # nothing written
+
+
+@pytest.mark.parametrize(("args", "fragment"), [
+    (["serve", "knee", "--name", "bad"], "a rig's name is LAB/RIG, two parts of letters, digits, - and _"),
+    (["demo", "--bus", "zenoh:a/b/c"], "a rig's name is LAB/RIG"),
+    (["serve", "knee", "--name", "lab/knee", "--listen", "garbage"],
+     "listen garbage: not a Zenoh endpoint: write PROTOCOL/ADDRESS, such as tcp/127.0.0.1:7447"),
+    (["rigs", "--zenoh-connect", "garbage"], "connect garbage: not a Zenoh endpoint"),
+])
+def test_a_bad_rig_name_or_endpoint_is_one_line_exit_2(args, fragment):
+    result = rigbridge(*args)
+    errors = [line for line in result.stderr.splitlines() if line.startswith("rigbridge: error:")]
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    assert len(errors) == 1 and fragment in errors[0]
 
 
 def test_an_output_that_cannot_be_written_is_refused_before_the_work(tmp_path):

@@ -158,3 +158,20 @@ def test_demo_without_gl_plays_and_says_how_to_get_pictures(tmp_path, monkeypatc
     out = capsys.readouterr().out
     assert sum(ticks_played(out)) == 401
     assert "pictures: none (no OpenGL context could be made ... apt install libegl1 libgl1 libgl1-mesa-dri)" in out
+
+
+def test_a_motion_whose_file_names_another_body_plays_saying_so(tmp_path):
+    """Its Dofs are the body's (or it would be refused), but the file says it is another body's:
+    a copy edited for a new rig, or the wrong file. ``validate`` checks it against the body it
+    names; ``play`` says which it plays it on."""
+    from rigbridge import data
+
+    text = data.path("knee_flexion_cycle").read_text()
+    moved = tmp_path / "cycle.xml"
+    moved.write_text(text.replace('body="knee"', 'body="arm"', 1))
+    result = rigbridge("play", "knee", str(moved), "--rate", "50")
+    assert result.returncode == 0, result.stderr
+    assert (f"rigbridge: warning: {moved}: a motion of body 'arm' (its body attribute), played on 'knee', whose "
+            "Dofs it sets") in result.stderr
+    plain = rigbridge("play", "knee", "knee_flexion_cycle", "--rate", "50")
+    assert plain.returncode == 0 and "a motion of body" not in plain.stderr

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -200,3 +202,13 @@ def test_a_window_without_a_modifier_to_show_has_no_chart_and_one_can_be_asked_f
     assert window_of(arm, focus="wrist", chart=None).chart is None
     chart = window_of(arm, chart=("elbow.flexion", "wrist.flexion")).chart
     assert chart is not None and chart.dof_y == "wrist.flexion"
+
+
+def test_without_a_display_the_window_says_what_it_needs():
+    """No $DISPLAY (a server, an ssh session without -X): one line and exit 2, not Tk's traceback."""
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    result = subprocess.run([sys.executable, "-m", "rigbridge", "preview", "knee", "--window"], capture_output=True,
+                            text=True, env=env, timeout=60)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.startswith("rigbridge: error: --window needs a display")
+    assert "Xvfb" in result.stderr

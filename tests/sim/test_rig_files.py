@@ -50,6 +50,19 @@ def test_the_documented_example_loads_and_means_what_the_page_says(tmp_path):
         ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\n[servo.faults]\nexplode = true\n',
          "unknown fault 'explode'"),
         ("format_version = = 1\n", "not valid TOML"),
+        # numbers that are none, or not whole where they must be (before: a traceback)
+        ('format_version = "1.0"\n[bus]\nbaud = nan\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\n',
+         "[bus] baud must be a finite number, not nan"),
+        ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = "one"\n',
+         "servo #1: id must be a finite number, not 'one'"),
+        ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1.5\n',
+         "servo #1: id must be a whole number"),
+        ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\nposition_ticks = nan\n',
+         "servo #1: position_ticks must be a finite number, not nan"),
+        ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\nstops_ticks = [0, inf]\n',
+         "servo #1: stops_ticks must be a finite number, not inf"),
+        ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\nexternal_load = "heavy"\n',
+         "servo #1: external_load must be a finite number, not 'heavy'"),
     ],
 )
 def test_broken_rig_files_name_the_file_and_the_problem(tmp_path, text, fragment):

@@ -188,6 +188,15 @@ def test_a_baud_rate_the_servo_does_not_have_is_one_line():
     assert result.stdout == ""
 
 
+@pytest.mark.parametrize("servos", [["xl430-w250:1,1"], ["xl430-w250:1", "--servo", "xm430-w350:1"]])
+def test_two_servos_with_one_id_are_one_line(servos):
+    """Both would answer every packet to that id at once (a rig file with two is refused too)."""
+    result = run("--servo", *servos)
+    assert result.returncode != 0
+    assert "a second Protocol 2.0 servo with id 1" in one_line(result.stderr)
+    assert result.stdout == ""
+
+
 def test_a_bad_tcp_address_is_one_line():
     result = run("--tcp", "localhost:notaport")
     assert result.returncode != 0
