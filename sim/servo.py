@@ -93,7 +93,6 @@ class VirtualServo:
         self._slow_s = clock.now_s()  # when heat, overload and voltage were last stepped
         self._slow_due = True  # step them at the next update whatever the time
         self._mode_now: str | None = None  # cached operating mode, None = recompute
-        self._reversed_now: bool | None = None  # cached Drive Mode bit 0, like the mode
         self._speed_limit_now: float | None = None  # cached, like the mode
         self._homing = self.table.item("Homing Offset") if self.table.has("Homing Offset") else None
         self._hw_item = self.table.item("Hardware Error Status") if self.table.has("Hardware Error Status") else None
@@ -119,6 +118,7 @@ class VirtualServo:
                              for item in profile.items
                              if item.writable and item.encoding in ("unsigned", "twos_complement")
                              and item.address not in self._indirect_starts}
+        self._reversed = self._drive_mode_reversed()
         self._rebase_turns()
         self._publish()
 
@@ -249,8 +249,8 @@ class VirtualServo:
         servo_id, eeprom = self.id, bytes(self.table.data[:self.profile.eeprom_end])
         self.table.reset(eeprom=False)
         self.table.restore(0, eeprom)
-        self._mode_now, self._speed_limit_now, self._reversed_now = None, None, None
-        self._dirty, self._slow_due = True, True
+        self._mode_now, self._speed_limit_now, self._dirty, self._slow_due = None, None, True, True
+        self._reversed = self._drive_mode_reversed()
         self.table.put("ID", servo_id)
         self._alarm_bits, self._shut_down, self._overloaded = 0, False, False
         self._move, self._hold, self._registered = None, None, None
@@ -264,7 +264,8 @@ class VirtualServo:
             return Fault.DATA_RANGE
         servo_id, baud = self.id, self.table.get("Baud Rate")
         self.table.reset(eeprom=True)
-        self._mode_now = self._speed_limit_now = self._reversed_now = None
+        self._mode_now = self._speed_limit_now = None
+        self._reversed = self._drive_mode_reversed()
         if option in (0x01, 0x02):
             self.table.put("ID", servo_id)
         if option == 0x02:
@@ -335,7 +336,8 @@ class VirtualServo:
         was_mode = self._mode() if effect & MODE_ITEM else None
         self.table.put(w.item, w.value)
         if effect & EEPROM_ITEM:
-            self._mode_now = self._speed_limit_now = self._reversed_now = None
+            self._mode_now = self._speed_limit_now = None
+            self._reversed = self._drive_mode_reversed()
         if effect & TORQUE_ITEM:
             self._hold = self._servo_position() if w.value else None
             self._move = None
@@ -456,22 +458,21 @@ class VirtualServo:
         return max(-limit, min(limit, speed))
 
     def _servo_position(self) -> float:
-        raw = self.theta if not self._reversed() else (self.resolution - 1) - self.theta
+        raw = self.theta if not self._reversed else (self.resolution - 1) - self.theta
         return raw - self._turns * self.resolution
 
     def _to_theta(self, servo_position: float) -> float:
         raw = servo_position + self._turns * self.resolution
-        return raw if not self._reversed() else (self.resolution - 1) - raw
+        return raw if not self._reversed else (self.resolution - 1) - raw
 
-    def _reversed(self) -> bool:
-        """Drive Mode bit 0. Cached: only EEPROM writes and resets change it (a cycle asks a dozen times)."""
-        if self._reversed_now is None:
-            self._reversed_now = self._drive_mode is not None and bool(self._v[self._drive_mode.name] & DRIVE_REVERSE)
-        return self._reversed_now
+    def _drive_mode_reversed(self) -> bool:
+        """Drive Mode bit 0, kept in ``_reversed``: only EEPROM writes and resets change it, and a
+        cycle asks for it a dozen times."""
+        return self._drive_mode is not None and bool(self._v[self._drive_mode.name] & DRIVE_REVERSE)
 
     def _rebase_turns(self) -> None:
         """Reset the multi-turn count: Present Position back into one turn."""
-        raw = self.theta if not self._reversed() else (self.resolution - 1) - self.theta
+        raw = self.theta if not self._reversed else (self.resolution - 1) - self.theta
         self._turns = math.floor(raw / self.resolution)
         # A planned move is in the old count; the horn holds where it is instead.
         self._move = None
