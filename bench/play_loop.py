@@ -334,7 +334,8 @@ def sweep(rig: Rig, name: str, motion: Motion, rates, refine: int = 0, tries: in
     or two rates in a row fail with ticks of half the period or more (``near_limit``); then
     ``refine`` times the rate halfway between the highest held and the next one tried above it.
     The rate a target asks (``target_rate``) is one of the rates, so that runs at that very rate
-    decide the target, not the nearest rungs around it. At each rate up to ``tries`` runs, until
+    decide the target, not the nearest rungs around it: when the rungs stop below it and a mean
+    tick there still fits its period, it is run all the same. At each rate up to ``tries`` runs, until
     most of them are clean (the rate holds) or most are not: the median run decides, so that one
     late wake-up of the host neither fails a rate nor lets one through. Returns one run per rate,
     in the order they ran."""
@@ -354,14 +355,19 @@ def sweep(rig: Rig, name: str, motion: Motion, rates, refine: int = 0, tries: in
         return run
 
     ladder = sorted(rates)
+    wanted: float | None = None
     while ladder:
         rate = ladder.pop(0)
         run = run_at(rate)
-        wanted = target_rate(run)
+        wanted = target_rate(run) if wanted is None else wanted
         if wanted is not None and wanted not in ladder and all(r.rate_hz != wanted for r in runs):
             ladder = sorted([*ladder, wanted])  # the first run says which read the rig sends
         if np.mean(run.costs) >= 1.0 / rate or (len(runs) > 1 and near_limit(run) and near_limit(runs[-2])):
             break
+    if wanted is not None and all(r.rate_hz != wanted for r in runs) and np.mean(runs[-1].costs) < 1.0 / wanted:
+        # Stopped below the target's own rate on failures a tick would have had room for (the
+        # host's stalls): that rate still gets its runs, which decide the target.
+        run_at(wanted)
     for _ in range(refine):
         held = [r.rate_hz for r in runs if r.holds]
         above = [r.rate_hz for r in runs if not r.holds and (not held or r.rate_hz > max(held))]

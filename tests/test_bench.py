@@ -12,6 +12,7 @@ import math
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 BENCH = Path(__file__).resolve().parents[1] / "bench"
@@ -119,3 +120,24 @@ def test_soak_verdict_fails_on_a_swallowed_drop_or_growing_memory(bench):
     grown = soak.Totals(**{**vars(fine), "rss_mb": 45.5})
     ok, text = soak.verdict(grown)
     assert not ok and "RSS grew 5.5 MB" in text
+
+
+def test_the_loop_sweep_runs_the_targets_own_rate_when_it_stops_below_it(bench, monkeypatch):
+    """Two rungs below the target that fail on the host's stalls, with ticks that fit their
+    period, do not decide the target: runs at its own rate do."""
+    play_loop = bench("play_loop")
+    from rigbridge.rig.rig import RunStats
+
+    target = float(math.ceil(0.5 / play_loop.wire_s(3, play_loop.FASTEST, True) - 1e-9))  # 2565 Hz
+    tried: list[float] = []
+
+    def play(rig, name, motion, rate_hz, *, stages=False):
+        tried.append(rate_hz)
+        stalled = rate_hz in (2000.0, 2500.0)  # a stall each: the host's, the ticks fit
+        return play_loop.Run(name, 3, play_loop.FASTEST, rate_hz, RunStats(ticks=100, overruns=int(stalled)),
+                             np.full(100, 0.28e-3), 1.0, 0.0, 0, 0.0, True, 0, {})
+
+    monkeypatch.setattr(play_loop, "play", play)
+    runs = play_loop.sweep(None, "knee", None, (1000.0, 2000.0, 2500.0, 3000.0), refine=0, tries=3)
+    assert target in tried and 3000.0 not in tried  # the rungs stopped at 2500, the target ran
+    assert play_loop.best(runs).rate_hz == target
