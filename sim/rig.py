@@ -98,9 +98,11 @@ def _parse(path: Path, data: dict) -> VirtualRig:
     def fail(message: str) -> RigFileError:
         return RigFileError(f"{path}: {message}")
 
-    def number(value: object, what: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise fail(f"{what} must be a finite number, not {value!r}")
+    def number(value: object, what: str, *, infinite: bool = False) -> float:
+        """A TOML number: finite, or with ``infinite`` also +-inf (a stop on one side only)."""
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or \
+                (not infinite and math.isinf(value)):
+            raise fail(f"{what} must be a {'' if infinite else 'finite '}number, not {value!r}")
         return float(value)
 
     def whole(value: object, what: str) -> int:
@@ -141,7 +143,7 @@ def _parse(path: Path, data: dict) -> VirtualRig:
         if stops is not None:
             if not isinstance(stops, list) or len(stops) != 2:
                 raise fail(f"{where}: stops_ticks must be [low, high]")
-            stops = [number(tick, f"{where}: stops_ticks") for tick in stops]
+            stops = [number(tick, f"{where}: stops_ticks", infinite=True) for tick in stops]
             if stops[0] > stops[1]:
                 raise fail(f"{where}: stops_ticks must be [low, high]")
         position = entry.get("position_ticks")

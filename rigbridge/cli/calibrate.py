@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TextIO
 
 from rigbridge import data
+from rigbridge.atomic import check_writable
 from rigbridge.calibration.calibration import Calibration, independent_dofs
 from rigbridge.calibration.procedure import BadReading, CalibrationProcedure, Reading, Step
 from rigbridge.cli.busopt import DEFAULT_BUS, add_bus_options, open_from_args
@@ -94,9 +95,7 @@ def servo_pair(text: str) -> tuple[str, int]:
 
 def run(args: argparse.Namespace) -> int:
     body = load_body(data.resolve(args.body))
-    output = Path(args.output)
-    if not output.parent.is_dir():  # found out now, not after the person has moved every joint
-        raise RigbridgeError(f"cannot write {output}: the folder {output.parent} does not exist")
+    output = check_writable(args.output)  # found out now, not after the person has moved every joint
     servos = named_servos(args.servo)
     started = False
     with open_from_args(args) as bus:

@@ -143,7 +143,7 @@ def record_paths(csv_path: str, dof_x: str, dof_y: str) -> tuple[np.ndarray, np.
                 value = float(cell) if cell else np.nan  # an empty cell: not measured
             except ValueError:
                 value = np.inf  # refused below, as an infinity is
-            if np.isinf(value) or cell.strip().lower() == "nan":
+            if cell and not np.isfinite(value):  # nan, -nan, inf, +Infinity ... (empty: not measured)
                 raise FileFormatError(path, k + 2, None, f"{header[column]} is not a finite number: {cell!r}")
             values[k, c] = value
     return values[:, :2], values[:, 2:]

@@ -8,6 +8,7 @@ import sys
 import numpy as np
 
 from rigbridge import data
+from rigbridge.atomic import check_writable
 from rigbridge.charts.live import parse_pair
 from rigbridge.cli.bodyopt import add_body
 from rigbridge.cli.motionopt import add_storage_options, load_any_motion
@@ -146,6 +147,9 @@ def run(args: argparse.Namespace) -> int:
         raise RigbridgeError("--video needs --motion")
     if args.chart != "auto" and not args.window:
         raise RigbridgeError("--chart goes with --window (rigbridge chart draws the chart as a PNG)")
+    for output in (args.png, args.video):
+        if output:
+            check_writable(output)  # before the rendering, not after it
     if args.bus and not args.window:
         raise RigbridgeError("--bus goes with --window (rigbridge pose --bus moves a rig to one posture)")
     path = data.resolve(args.body, "body")

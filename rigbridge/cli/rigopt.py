@@ -102,7 +102,7 @@ def parse_limits(items: list[str], body: Body) -> dict[str, float]:
         try:
             limits[name] = positive_float(number)
         except argparse.ArgumentTypeError:
-            raise PostureError(f"--max-velocity {text!r}: write DOF=DEG_PER_S with a positive number") from None
+            raise PostureError(f"--max-velocity {text!r}: write DOF=DEG_PER_S with a positive finite number") from None
     return limits
 
 

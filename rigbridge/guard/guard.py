@@ -41,6 +41,13 @@ LOG = logging.getLogger("rigbridge.guard")
 
 
 
+
+def checked_rate_hz(rate_hz: float) -> float:
+    """A control rate, or ValueError: above 0 and finite (an infinite rate has no period)."""
+    if not (rate_hz > 0 and math.isfinite(rate_hz)):
+        raise ValueError(f"rate_hz must be a positive finite number, not {rate_hz}")
+    return rate_hz
+
 class Guard:
     """Gate for one body driven through one calibration at ``rate_hz`` control ticks.
 
@@ -99,9 +106,7 @@ class Guard:
 
     def set_rate(self, rate_hz: float) -> None:
         """Another control rate: every later ``step`` is one tick of ``1 / rate_hz`` seconds."""
-        if not (rate_hz > 0 and math.isfinite(rate_hz)):
-            raise ValueError(f"rate_hz must be a positive finite number, not {rate_hz}")
-        self.dt_s = 1.0 / rate_hz
+        self.dt_s = 1.0 / checked_rate_hz(rate_hz)
         self._version += 1
 
     def reached(self, requests: Requests, by_param: Flags = None) -> bool:

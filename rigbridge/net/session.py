@@ -56,7 +56,8 @@ def session_config(*, listen: Sequence[str] = (), connect: Sequence[str] = (), c
         try:
             config.insert_json5(key, json.dumps(list(endpoints)))
         except Exception:  # zenoh's own error type, its text full of its source paths
-            raise NetworkError(f"{key.split('/')[0]} {', '.join(endpoints)}: not a Zenoh endpoint: write "
+            way = "to listen on" if key.startswith("listen") else "to connect to"
+            raise NetworkError(f"{', '.join(map(repr, endpoints))} {way}: not a Zenoh endpoint: write "
                                "PROTOCOL/ADDRESS, such as tcp/127.0.0.1:7447") from None
     config.insert_json5("transport/link/rx/max_message_size", str(MAX_RECEIVED_BYTES))
     return config

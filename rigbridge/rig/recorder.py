@@ -35,7 +35,7 @@ class Recorder:
         try:
             self._file = self.path.open("w", newline="", encoding="utf-8")
         except OSError as e:  # no permission, a full disk
-            raise FileFormatError(self.path, None, None, f"cannot record to the file: {e.strerror}") from None
+            raise FileFormatError(self.path, None, None, f"cannot record to the file: {e.strerror or e}") from None
         self._writer = csv.writer(self._file)
         self._writer.writerow(columns(dof_names))
         self._file.flush()

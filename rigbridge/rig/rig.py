@@ -25,6 +25,7 @@ import numpy as np
 from rigbridge.calibration import Calibration, check_calibration
 from rigbridge.errors import BusError, RigbridgeError, RigFault, ServoTimeout
 from rigbridge.guard import Command, Flags, Guard, Requests
+from rigbridge.guard.guard import checked_rate_hz
 from rigbridge.model import Body, Posture
 from rigbridge.rig.clock import Clock, SystemClock
 from rigbridge.rig.connect import arm_watchdogs, check_servos, configure, disarm_watchdogs, wire_note
@@ -168,8 +169,7 @@ class Rig:
             raise ValueError(f"stop_policy must be one of {STOP_POLICIES}, not {stop_policy!r}")
         if watchdog_policy not in WATCHDOG_POLICIES:
             raise ValueError(f"watchdog_policy must be one of {WATCHDOG_POLICIES}, not {watchdog_policy!r}")
-        if not (rate_hz > 0 and math.isfinite(rate_hz)):
-            raise ValueError(f"rate_hz must be a positive finite number, not {rate_hz}")
+        checked_rate_hz(rate_hz)
         check_calibration(calibration, body)
         clock = clock or SystemClock()
         if clock.steps_virtual_time and not bus.is_virtual:

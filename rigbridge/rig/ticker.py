@@ -10,11 +10,11 @@ slows a motion down.
 from __future__ import annotations
 
 import gc
-import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
+from rigbridge.guard.guard import checked_rate_hz
 from rigbridge.rig.clock import Clock
 
 
@@ -34,10 +34,8 @@ class Ticker:
     a skip never passes."""
 
     def __init__(self, clock: Clock, rate_hz: float, *, last: int | None = None):
-        if not (rate_hz > 0 and math.isfinite(rate_hz)):
-            raise ValueError(f"rate_hz must be a positive finite number, not {rate_hz}")
         self.clock = clock
-        self.period_s = 1.0 / rate_hz
+        self.period_s = 1.0 / checked_rate_hz(rate_hz)
         self.last = last
         self.overruns = 0
         self.missed = 0

@@ -25,7 +25,7 @@ from dynamixel_sdk import (
 
 from rigbridge.errors import BusError, ServoTimeout
 from rigbridge.firmware_profiles import ControlItem
-from rigbridge.servo.registers import Registers
+from rigbridge.servo.registers import Registers, raw_value
 from rigbridge.servo.transactor import Transactor
 
 LOG = logging.getLogger("rigbridge.servo")
@@ -307,8 +307,8 @@ class GroupTransfers:
         param: list[int] = []  # [id, data...] per servo: the SDK's Sync Write parameters
         low, high, mask, size = plan.plain
         for i, value in values.items():
-            if type(value) is not int:
-                value = int(value)
+            if type(value) is not int:  # a goal is an int; anything else is checked, not cut
+                value = raw_value(plan.item, value, i)
             if low <= value <= high:  # a plain integer that fits: its bytes, inline
                 param.append(i)
                 param += (value & mask).to_bytes(size, "little")
@@ -355,7 +355,7 @@ class GroupTransfers:
         items = {key: registers.item(key[1], key[0]) for key in values}
         blocks: dict[int, list[tuple[int, list[int]]]] = {}  # id -> [(address, bytes)], by address
         for (i, name), item in sorted(items.items(), key=lambda kv: (kv[0][0], kv[1].address)):
-            data = registers.encode(item, int(values[i, name]), i)
+            data = registers.encode(item, raw_value(item, values[i, name], i), i)
             runs = blocks.setdefault(i, [])
             if runs and runs[-1][0] + len(runs[-1][1]) == item.address:
                 runs[-1][1].extend(data)

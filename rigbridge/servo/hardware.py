@@ -59,6 +59,7 @@ class HardwareErrors:
         what = "REBOOT"
         if link.protocol != 2:
             raise BusError("Protocol 1.0 has no REBOOT instruction: power-cycle the servo", servo_id, what)
+        link.check_one_servo(servo_id, what)  # before its time is noted: 254 would reboot every servo
         with link.lock:
             now = time.monotonic()
             last = self._reboots.get(servo_id)

@@ -23,6 +23,18 @@ from rigbridge.servo.transactor import Transactor
 ID_SETTLE_S = 0.02  # after an ID write: time for the status packet (from either ID) to arrive
 
 
+def raw_value(item: ControlItem, value: float, servo_id: int, physical: bool = False) -> int:
+    """The register's whole number for ``value`` (in the item's unit if ``physical``): a raw
+    value with a fraction, NaN or an infinity is refused, never truncated (every write, single,
+    sync or bulk)."""
+    raw = value / item.scale if physical else value
+    if not math.isfinite(raw) or (not physical and raw != int(raw)):
+        kind = "a finite number" if physical else "a whole number of its raw unit"
+        raise ServoRangeError(f"servo {servo_id}: {item.name} = {value} is not {kind} (not sent)", servo_id,
+                              f"WRITE {item.name}", 4, "Data Range Error")
+    return round(raw) if physical else int(raw)
+
+
 class Registers:
     """Pings, profiles, and reads and writes of one register of one servo, through ``link``.
 
@@ -106,7 +118,7 @@ class Registers:
     def write(self, name: str, servo_id: int, value: float, *, physical: bool = False) -> None:
         """One register. A servo set to a Status Return Level below 2 is not waited for."""
         item = self.item(name, servo_id)
-        raw = self._raw(item, value, servo_id, physical)
+        raw = raw_value(item, value, servo_id, physical)
         data = self.encode(item, raw, servo_id)
         if name == "Status Return Level":
             level = raw
@@ -153,17 +165,6 @@ class Registers:
         if old in self.return_levels:
             self.return_levels[new] = self.return_levels.pop(old)
         self._profiles_changed()
-
-    @staticmethod
-    def _raw(item: ControlItem, value: float, servo_id: int, physical: bool) -> int:
-        """The register's whole number for ``value`` (in the item's unit if ``physical``): a raw
-        value with a fraction, NaN or an infinity is refused, never truncated."""
-        raw = value / item.scale if physical else value
-        if not math.isfinite(raw) or (not physical and raw != int(raw)):
-            kind = "a finite number" if physical else "a whole number of its raw unit"
-            raise ServoRangeError(f"servo {servo_id}: {item.name} = {value} is not {kind} (not sent)", servo_id,
-                                  f"WRITE {item.name}", 4, "Data Range Error")
-        return round(raw) if physical else int(raw)
 
     def encode(self, item: ControlItem, value: int, servo_id: int) -> list[int]:
         """The bytes to send; a value that does not fit is refused here, naming the servo."""

@@ -70,9 +70,8 @@ class _SdkGuard:
         self.link, self.what, self.servo_id = link, what, servo_id
 
     def __enter__(self) -> None:
-        servo_id = self.servo_id
-        if servo_id is not None and not 0 <= servo_id <= MAX_ID[self.link.protocol]:
-            raise BusError(_not_one_servo(servo_id, self.link.protocol), servo_id, self.what)
+        if self.servo_id is not None:
+            self.link.check_one_servo(self.servo_id, self.what)
 
     def __exit__(self, kind: type[BaseException] | None, error: BaseException | None, _tb: object) -> None:
         self.link.port.is_using = False
@@ -127,6 +126,11 @@ class Transactor:
                 self.baud = baud
 
     # ---- transactions ----------------------------------------------------------------------
+
+    def check_one_servo(self, servo_id: int, what: str) -> None:
+        """BusError unless ``servo_id`` is an id one servo can have (never the broadcast id)."""
+        if not 0 <= servo_id <= MAX_ID[self.protocol]:
+            raise BusError(_not_one_servo(servo_id, self.protocol), servo_id, what)
 
     def sdk(self, what: str, servo_id: int | None = None) -> _SdkGuard:
         """Around every SDK call (see _SdkGuard)."""

@@ -230,7 +230,13 @@ def test_too_few_servos_for_the_arm_says_what_to_do(run, tmp_path):
 
 def test_a_missing_output_folder_is_refused_before_anything_moves(run, tmp_path):
     status, person = run("knee", "--bus", "sim:knee", "-o", str(tmp_path / "nowhere" / "k.xml"))
-    assert status == 2 and "the folder" in person.err and "does not exist" in person.err
+    assert status == 2 and f"cannot write the file: no folder {str(tmp_path / 'nowhere')!r}" in person.err
+
+
+def test_an_output_that_is_a_folder_is_refused_before_anything_moves(run, tmp_path):
+    """Before: refused only when the file was written, after the person had moved every joint."""
+    status, person = run("knee", "--bus", "sim:knee", "-o", str(tmp_path))
+    assert status == 2 and "cannot write the file: that is a folder" in person.err
     assert "Move" not in person.out
 
 

@@ -148,7 +148,7 @@ def test_servo_bad_input_is_one_line_exit_2(args, fragment):
     (["scan", "--bauds", "0"], "argument --bauds: '0' is not a positive number"),
     (["sim", "make-rig", "knee", "--baud", "12345"], "--baud 12345: XL430-W250-T talks at 9600, 57600, "),
 ])
-def test_a_rate_speed_or_fps_must_be_positive_and_finite(args, fragment, tmp_path):
+def test_a_number_option_out_of_its_range_is_refused_before_anything_runs(args, fragment, tmp_path):
     result = subprocess.run([sys.executable, "-m", "rigbridge", *args], capture_output=True, text=True, cwd=tmp_path)
     assert result.returncode == 2 and fragment in result.stderr
     assert not list(tmp_path.iterdir())  # nothing written
@@ -158,8 +158,8 @@ def test_a_rate_speed_or_fps_must_be_positive_and_finite(args, fragment, tmp_pat
     (["serve", "knee", "--name", "bad"], "a rig's name is LAB/RIG, two parts of letters, digits, - and _"),
     (["demo", "--bus", "zenoh:a/b/c"], "a rig's name is LAB/RIG"),
     (["serve", "knee", "--name", "lab/knee", "--listen", "garbage"],
-     "listen garbage: not a Zenoh endpoint: write PROTOCOL/ADDRESS, such as tcp/127.0.0.1:7447"),
-    (["rigs", "--zenoh-connect", "garbage"], "connect garbage: not a Zenoh endpoint"),
+     "'garbage' to listen on: not a Zenoh endpoint: write PROTOCOL/ADDRESS, such as tcp/127.0.0.1:7447"),
+    (["rigs", "--zenoh-connect", "garbage"], "'garbage' to connect to: not a Zenoh endpoint"),
 ])
 def test_a_bad_rig_name_or_endpoint_is_one_line_exit_2(args, fragment):
     result = rigbridge(*args)

@@ -66,7 +66,7 @@ def test_sigterm_while_a_video_is_written_leaves_no_file_and_exits_130(gl, tmp_p
     video is removed and the command says it was interrupted (before: a stray hidden file)."""
     out = tmp_path / "knee.gif"
     process = subprocess.Popen([*RIGBRIDGE, "preview", "knee", "--motion", "knee_flexion_cycle", "--video", str(out),
-                                "--fps", "200", "--size", "64x64"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                "--fps", "1000", "--size", "64x64"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)
     deadline = time.monotonic() + 60
     while not list(tmp_path.iterdir()) and time.monotonic() < deadline:  # the temporary is being written

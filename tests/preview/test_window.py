@@ -204,7 +204,7 @@ def test_a_window_without_a_modifier_to_show_has_no_chart_and_one_can_be_asked_f
     assert chart is not None and chart.dof_y == "wrist.flexion"
 
 
-def test_without_a_display_the_window_says_what_it_needs():
+def test_without_a_display_the_window_says_what_it_needs(gl):
     """No $DISPLAY (a server, an ssh session without -X): one line and exit 2, not Tk's traceback."""
     env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     result = subprocess.run([sys.executable, "-m", "rigbridge", "preview", "knee", "--window"], capture_output=True,

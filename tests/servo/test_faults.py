@@ -219,3 +219,17 @@ def test_a_raw_value_with_a_fraction_or_none_at_all_is_refused_not_truncated(kne
     assert len(knee.virtual.log) == heard
     knee.write("LED", 1, 1.0)  # a whole number given as a float is one
     assert knee.read("LED", 1) == 1
+
+
+def test_group_writes_refuse_a_raw_value_with_a_fraction_as_a_single_write_does(knee):
+    """Before: a sync or bulk write cut 1.5 to 1 (and Protocol 1.0's bulk fallback refused it)."""
+    knee.scan([1, 2])
+    heard = len(knee.virtual.log)
+    with pytest.raises(ServoRangeError, match=r"^servo 2: LED = 1.5 is not a whole number of its raw unit"):
+        knee.sync_write("LED", {1: 1, 2: 1.5})
+    with pytest.raises(ServoRangeError, match=r"^servo 1: LED = nan is not a whole number of its raw unit"):
+        knee.bulk_write({(1, "LED"): math.nan})
+    assert len(knee.virtual.log) == heard  # nothing sent
+    knee.sync_write("LED", {1: 1, 2: 1.0})
+    settle(knee)
+    assert (knee.read("LED", 1), knee.read("LED", 2)) == (1, 1)

@@ -59,8 +59,8 @@ def test_the_documented_example_loads_and_means_what_the_page_says(tmp_path):
          "servo #1: id must be a whole number"),
         ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\nposition_ticks = nan\n',
          "servo #1: position_ticks must be a finite number, not nan"),
-        ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\nstops_ticks = [0, inf]\n',
-         "servo #1: stops_ticks must be a finite number, not inf"),
+        ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\nstops_ticks = [0, nan]\n',
+         "servo #1: stops_ticks must be a number, not nan"),
         ('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\nexternal_load = "heavy"\n',
          "servo #1: external_load must be a finite number, not 'heavy'"),
     ],
@@ -77,3 +77,9 @@ def test_broken_rig_files_name_the_file_and_the_problem(tmp_path, text, fragment
 def test_a_missing_rig_file_is_a_rig_file_error(tmp_path):
     with pytest.raises(RigFileError, match="cannot read"):
         load_rig(tmp_path / "nowhere.toml")
+
+
+def test_a_stop_on_one_side_only_is_an_infinite_one(tmp_path):
+    path = tmp_path / "one_sided.toml"
+    path.write_text('format_version = "1.0"\n[[servo]]\nmodel = "XL430-W250-T"\nid = 1\nstops_ticks = [1000, inf]\n')
+    assert load_rig(path).servos[0].stops_ticks == (1000.0, float("inf"))

@@ -195,6 +195,13 @@ def test_the_count_follows_each_drive_mode_write_and_a_factory_reset(xl430):
         assert counts_up() is up
     p.factoryReset(port, 1, 0x02)  # Drive Mode back to 0, ID and baud kept
     assert counts_up()
+    # REG_WRITE then ACTION changes it too (Indirect Data cannot: an Indirect Address is 64 or more,
+    # past the EEPROM; e-Manual, XL430 Indirect Address)
+    assert p.regWriteTxRx(port, 1, DRIVE_MODE, 1, [1]) == (0, 0)
+    assert counts_up()  # registered, not yet applied
+    assert p.action(port, 1) == 0  # COMM_SUCCESS
+    assert not counts_up()
+    assert p.write2ByteTxRx(port, 1, 168, DRIVE_MODE)[1] == ERR_DATA_RANGE  # Indirect Address 1 -> 10
 
 
 def test_velocity_mode_turns_at_goal_velocity(xl430):
