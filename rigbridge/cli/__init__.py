@@ -8,9 +8,11 @@ Ctrl-C or SIGTERM.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 from rigbridge import __version__
 from rigbridge.cli import (
@@ -29,7 +31,6 @@ from rigbridge.cli import (
     sim,
     validate,
 )
-from rigbridge.cli.rigopt import sigterm_as_interrupt
 from rigbridge.errors import RigbridgeError, RigbridgeWarning
 
 COMMANDS = (validate, pose, play, demo, preview, scan, servo, sim, calibrate, import_osim, import_motion, serve, rigs,
@@ -57,6 +58,24 @@ def show_warning(message, category, filename, lineno, file=None, line=None) -> N
         print(f"rigbridge: warning: {message}", file=file or sys.stderr)
     else:
         _python_showwarning(message, category, filename, lineno, file, line)
+
+
+@contextlib.contextmanager
+def sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM raises KeyboardInterrupt in the main thread, so it stops a command (a rig, a file being
+    written) like Ctrl-C."""
+    def interrupt(_signum: int, _frame: object) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -2,7 +2,8 @@
 
 With no ``--bus`` a bundled body plays on its bundled VIRTUAL rig with its bundled calibration,
 and the command says so; any other bus needs ``--calibration``. Ctrl-C and SIGTERM stop the rig
-the same way (its stop policy), so a ``kill`` from a test harness is as safe as a keypress.
+the same way (its stop policy; ``rigbridge.cli.main`` makes SIGTERM a KeyboardInterrupt), so a
+``kill`` from a test harness is as safe as a keypress.
 """
 
 from __future__ import annotations
@@ -10,7 +11,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
-import signal
 import sys
 from collections.abc import Iterator
 
@@ -129,7 +129,7 @@ def open_rig(args: argparse.Namespace, body: Body, *, torque: bool = True) -> It
     spec, calibration_path, _ = rig_sources(args, body)
     calibration = load_calibration(calibration_path, body)
     limits = parse_limits(args.max_velocity, body)
-    with open_bus(spec, baud=args.baud) as bus, sigterm_as_interrupt():
+    with open_bus(spec, baud=args.baud) as bus:  # SIGTERM is Ctrl-C for every command (rigbridge.cli.main)
         rig = Rig.open(body, calibration, bus, rate_hz=args.rate, strict=args.strict, stop_policy=args.stop,
                        torque=torque, velocity_limits=limits, calibration_source=calibration_path)
         for note in rig.notes:
@@ -142,20 +142,3 @@ def open_rig(args: argparse.Namespace, body: Body, *, torque: bool = True) -> It
             yield rig
         finally:
             rig.close()
-
-
-@contextlib.contextmanager
-def sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM raises KeyboardInterrupt in the main thread, so it stops a rig like Ctrl-C."""
-    def interrupt(_signum: int, _frame: object) -> None:
-        raise KeyboardInterrupt
-
-    try:
-        previous = signal.signal(signal.SIGTERM, interrupt)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)

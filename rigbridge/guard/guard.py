@@ -365,8 +365,6 @@ class Guard:
                     self._note(t_s, names[i], values[i], float(servo.to_value(owned)), SERVO_LIMIT,
                                f"servo {servo.servo_id}'s limits {own[0]}..{own[1]}")
                 bounded = owned
-            if bounded != bounded:
-                raise GuardError(self._not_a_number(names[i]))
             lowest, highest = self._allowed_ticks[servo.servo_id]
             goals[servo.servo_id] = min(max(round(bounded), lowest), highest)
         sent = self._round_inwards(goals, values)

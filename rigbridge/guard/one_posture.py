@@ -247,8 +247,6 @@ class OnePostureLane:
                     guard._note(t_s, names[i], values[i], to_value(owned), SERVO_LIMIT,
                                 f"servo {sid}'s limits {own[0]}..{own[1]}")
                 bounded = owned
-            if bounded != bounded:
-                raise GuardError(guard._not_a_number(names[i]))
             goal = round(bounded)
             goals[sid] = lowest if goal < lowest else highest if goal > highest else goal
         return goals, self._round_inwards(goals, values)

@@ -346,25 +346,23 @@ class MeshFallbackWarning(RigbridgeWarning):
     one, the graphic is left out; or a shape has no built-in mesh: a box is drawn."""
 
 
-_warned_meshes: set[str] = set()  # files already reported: one message a file a process
-_warned_shapes: set[str] = set()  # shape names already reported, likewise
+_warned: set[str] = set()  # mesh files and shape names already reported: one message each a process
+
+
+def _warn_once(key: str, message: str) -> None:
+    if key not in _warned:
+        _warned.add(key)
+        warnings.warn(message, MeshFallbackWarning, stacklevel=4)
 
 
 def _warn_sketch(path: Path, shape: str | None, error: FileFormatError) -> None:
-    key = str(path.resolve())
-    if key in _warned_meshes:
-        return
-    _warned_meshes.add(key)
     instead = f"drawing the {shape!r} sketch in place of" if shape else "leaving out (it has no sketch)"
-    warnings.warn(f"{instead} the mesh {error}", MeshFallbackWarning, stacklevel=3)
+    _warn_once(f"mesh {path.resolve()}", f"{instead} the mesh {error}")
 
 
 def _warn_shape(key: str, shape: str) -> None:
-    if shape in _warned_shapes:
-        return
-    _warned_shapes.add(shape)
-    warnings.warn(f"{key}: no built-in shape {shape!r}: drawing a box in its place (the shapes: "
-                  f"{', '.join(SHAPES)})", MeshFallbackWarning, stacklevel=3)
+    _warn_once(f"shape {shape}", f"{key}: no built-in shape {shape!r}: drawing a box in its place (the shapes: "
+               f"{', '.join(SHAPES)})")
 
 
 def _scaled(mesh: Mesh, scale) -> Mesh:

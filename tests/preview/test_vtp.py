@@ -328,7 +328,7 @@ def test_without_a_shape_an_unreadable_mesh_is_left_out_saying_so_once(tmp_path)
 def test_a_shape_with_no_built_in_mesh_is_drawn_as_a_box_saying_so_once(monkeypatch):
     """A body file may name a shape this version does not draw (before: the preview stopped with a
     ValueError after ``validate`` had passed the file)."""
-    monkeypatch.setattr("rigbridge.preview.scene._warned_shapes", set())  # whatever ran before
+    monkeypatch.setattr("rigbridge.preview.scene._warned", set())  # whatever ran before
     graphic = GraphicObject("blob", shape="blob", size_mm=(100.0, 20.0, 30.0))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
